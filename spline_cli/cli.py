@@ -1,0 +1,251 @@
+"""The command line: parse options, call the library, map errors to exit codes.
+
+Exit codes (SPEC section 7): 0 success, 1 bad data, 2 bad usage (click's
+convention), 3 an internal error (a bug: please report it).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import sys
+import traceback
+
+import click
+
+from . import __version__
+
+CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
+END_POLICIES = ("open", "double", "clamped", "closed")
+OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
+EXIT_DATA, EXIT_INTERNAL = 1, 3
+
+
+class FiniteFloat(click.ParamType):
+    """A float that is not NaN or infinite, optionally within [low, high]."""
+
+    name = "float"
+
+    def __init__(self, low: float | None = None, high: float | None = None) -> None:
+        self.low, self.high = low, high
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            number = value
+        else:
+            try:
+                number = float(value)
+            except ValueError:
+                self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        if self.low is not None and number < self.low or self.high is not None and number > self.high:
+            self.fail(f"{value!r} is not between {self.low:g} and {self.high:g}", param, ctx)
+        return number
+
+
+class ShowList(click.ParamType):
+    """Comma-separated overlay names."""
+
+    name = "list"
+    choices = ("control", "points")
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        names = tuple(name.strip() for name in value.split(",") if name.strip())
+        for name in names:
+            if name not in self.choices:
+                self.fail(f"unknown overlay {name!r} (choose from {', '.join(self.choices)})", param, ctx)
+        return names
+
+
+def _warn(quiet: bool):
+    def warn(message: str) -> None:
+        if not quiet:
+            click.echo(f"spline-cli: warning: {message}", err=True)
+
+    return warn
+
+
+def _fail(message: str, code: int) -> None:
+    click.echo(f"spline-cli: error: {message}", err=True)
+    sys.exit(code)
+
+
+def _on_signal(number, frame):
+    # Unwind normally, so that temporary output files are removed.
+    raise KeyboardInterrupt
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, "-V", "--version", prog_name="spline-cli")
+def cli() -> None:
+    """Turn control points (CSV or JSON) into splines, written as sampled
+    CSV / JSON or as an SVG drawing.
+
+    \b
+    Examples:
+      seq 0 9 | awk '{print $1, sin($1)}' | spline-cli convert --to csv
+      spline-cli convert --out-dir build/ --to svg samples/*.csv
+      spline-cli convert pts.csv -o out.csv && cmp out.csv golden/out.csv
+    """
+
+
+@cli.command()
+@click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
+@click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal", show_default=True,
+              help="Curve type (see below).")
+@click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
+              help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens.")
+@click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
+              help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal.")
+@click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
+              help="End policy (see below).")
+@click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
+              help="Samples per segment N: a curve of S segments gives S*N+1 points.")
+@click.option("--from", "input_format", type=click.Choice(("csv", "json")),
+              help="Input format (default: from the extension, stdin is sniffed).")
+@click.option("--to", "output_format", type=click.Choice(("csv", "svg", "json")),
+              help="Output format (default: from -o's extension, else csv).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
+              help="Output file; '-' or none is standard output.")
+@click.option("--out-dir", type=click.Path(file_okay=False),
+              help="Write one output per input into this directory, named after the input.")
+@click.option("--precision", type=click.IntRange(0, 17),
+              help="Round to this many digits after the decimal point (default: exact round trip).")
+@click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay).")
+@click.option("--show", type=ShowList(), default="", metavar="control,points",
+              help="SVG: overlay the control polygon and/or the control points.")
+@click.option("--max-samples", type=click.IntRange(min=1), default=100_000_000, show_default=True,
+              help="Refuse a curve that would give more samples than this.")
+@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
+@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+@click.pass_context
+def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format,
+            output_format, output, out_dir, precision, y_up, show, max_samples, quiet, debug) -> None:
+    """Convert control points in INPUT files (or stdin) into a spline.
+
+    \b
+    Curve types (--type):
+      hermite      interpolating, C1: p_k, p_k+1 and tangents dx,dy from the input
+      cardinal     interpolating, C1: tangents s(p_k+1 - p_k-1), s=(1-t)/2
+      catmull-rom  interpolating, C1: knots |p_i+1 - p_i|^alpha
+      bspline      approximating, C2: uniform cubic, stays in the convex hull
+      polynomial   interpolating: the direct approach, one polynomial of degree n-1
+      linear       interpolating, C0: straight segments
+    \b
+    End policies (--ends):
+      open     do not draw the final segments
+      double   double up the end points
+      clamped  start and end on the end points (bspline: triple them)
+      closed   loop the spline around
+
+    Options given on the command line win over a JSON curve's own options.
+    """
+    from .errors import DataError
+
+    signal.signal(signal.SIGTERM, _on_signal)
+    explicit = frozenset(
+        name
+        for name, param in (("type", "curve_type"), ("tension", "tension"), ("alpha", "alpha"),
+                            ("ends", "ends"), ("samples", "samples"))
+        if ctx.get_parameter_source(param) is click.core.ParameterSource.COMMANDLINE
+    )
+    if out_dir is not None and output is not None:
+        raise click.UsageError("use either -o/--output or --out-dir, not both")
+    inputs = list(inputs) or ["-"]
+    try:
+        from .pipeline import ConvertOptions, SvgOptions
+
+        options = ConvertOptions(
+            settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
+            explicit=explicit,
+            precision=precision,
+            svg=SvgOptions(y_up=y_up, show=show),
+            max_samples=max_samples,
+        )
+        warn = _warn(quiet)
+        if out_dir is not None:
+            failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn)
+            if failures:
+                sys.exit(EXIT_DATA)
+            return
+        _check_not_an_input(output, inputs)
+        fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
+        _convert_to(inputs, output, input_format, fmt, options, warn)
+    except DataError as error:
+        _fail(str(error), EXIT_DATA)
+    except KeyboardInterrupt:
+        click.echo("spline-cli: interrupted", err=True)
+        sys.exit(130)
+    except MemoryError:
+        _fail("out of memory: the input or the requested samples are too large", EXIT_DATA)
+    except (click.exceptions.Exit, click.ClickException, SystemExit):
+        raise
+    except Exception as error:  # an unforeseen failure is a bug, never a traceback
+        if debug:
+            traceback.print_exc()
+        click.echo(
+            f"spline-cli: internal error: {type(error).__name__}: {error}"
+            " (please report it; --debug shows the traceback)",
+            err=True,
+        )
+        sys.exit(EXIT_INTERNAL)
+
+
+def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
+    if output is None or output == "-" or not os.path.exists(output):
+        return
+    for path in inputs:
+        if path != "-" and os.path.exists(path) and os.path.samefile(path, output):
+            raise click.UsageError(f"the output {output!r} is also an input: refusing to overwrite it")
+
+
+def _convert_to(inputs, output, input_format, fmt, options, warn) -> None:
+    from .output import atomic_output
+    from .pipeline import read_all, sample_curves, write_sampled
+
+    curves = read_all(inputs, input_format, options, warn)
+    sampled = sample_curves(curves, options, warn)
+    with atomic_output(output) as stream:
+        write_sampled(stream, sampled, fmt, options)
+
+
+def _convert_each(inputs, out_dir, input_format, fmt, options, warn) -> int:
+    """One output per input; a bad input is reported and the rest go on."""
+    from .errors import DataError
+
+    if "-" in inputs:
+        raise click.UsageError("--out-dir needs input files, not standard input")
+    targets = {}
+    for path in inputs:
+        name = os.path.splitext(os.path.basename(path))[0] + "." + fmt
+        target = os.path.join(out_dir, name)
+        if target in targets.values():
+            raise click.UsageError(f"two inputs would both be written to {target}")
+        targets[path] = target
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as error:
+        raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
+    failures = 0
+    for path, target in targets.items():
+        try:
+            _convert_to([path], target, input_format, fmt, options, warn)
+        except DataError as error:
+            click.echo(f"spline-cli: error: {error}", err=True)
+            failures += 1
+    return failures
+
+
+def main() -> None:
+    # Die quietly on a closed pipe (`spline-cli ... | head`), like other Unix tools.
+    if hasattr(signal, "SIGPIPE"):
+        signal.signal(signal.SIGPIPE, signal.SIG_DFL)
+    cli(prog_name="spline-cli")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""Errors the command maps to exit codes (SPEC section 7)."""
+
+from __future__ import annotations
+
+
+class DataError(Exception):
+    """Bad data: exit code 1.  Rendered as ``source:line:column: message``."""
+
+    def __init__(
+        self,
+        message: str,
+        source: str | None = None,
+        line: int | None = None,
+        column: int | None = None,
+    ) -> None:
+        super().__init__(message)
+        self.message = message
+        self.source = source
+        self.line = line
+        self.column = column
+
+    def located(self, source: str | None = None, line: int | None = None) -> DataError:
+        """Fill in a location the raiser did not know (first one wins)."""
+        if self.source is None:
+            self.source = source
+        if self.line is None:
+            self.line = line
+        return self
+
+    def __str__(self) -> str:
+        where = [str(part) for part in (self.source, self.line, self.column) if part is not None]
+        if where:
+            return ":".join(where) + ": " + self.message
+        return self.message

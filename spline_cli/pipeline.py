@@ -1,0 +1,152 @@
+"""The conversion as a library call: curves in, sampled curves out, written.
+
+    read (csv | json)  ->  ControlCurve
+    build (type, ends) ->  PiecewiseCubic / BarycentricPolynomial
+    sample (N)         ->  SampledCurve
+    write (csv | svg | json), atomically
+
+Options given explicitly on the command line win over a JSON curve's own
+options, which win over the defaults.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any, BinaryIO
+
+from .curves import CURVE_TYPES, END_POLICIES, POLYNOMIAL_WARN_POINTS, CurveSpec, build
+from .errors import DataError
+from .model import ControlCurve
+from .readers import read_curves
+from .sampling import sample
+from .writers import SampledCurve, SvgOptions, write_csv, write_json, write_svg
+
+DEFAULTS: dict[str, Any] = {
+    "type": "cardinal",
+    "ends": "clamped",
+    "tension": 0.0,
+    "alpha": 0.5,
+    "samples": 16,
+}
+#: Refuse to sample more than this per curve unless asked to (--max-samples).
+MAX_SAMPLES_DEFAULT = 100_000_000
+
+
+@dataclass
+class ConvertOptions:
+    """Everything ``convert`` needs besides the files.
+
+    settings: type, ends, tension, alpha, samples; explicit: the names among
+    them that the user gave on the command line (they beat per-curve options).
+    """
+
+    settings: dict[str, Any] = field(default_factory=lambda: dict(DEFAULTS))
+    explicit: frozenset[str] = frozenset()
+    precision: int | None = None
+    svg: SvgOptions = field(default_factory=SvgOptions)
+    max_samples: int = MAX_SAMPLES_DEFAULT
+
+
+def _check_option(name: str, value: Any, where: str) -> Any:
+    """Validate one per-curve JSON option."""
+    if name == "type":
+        if value not in CURVE_TYPES:
+            raise DataError(f"{where}type: unknown curve type {value!r} (one of {', '.join(CURVE_TYPES)})")
+    elif name == "ends":
+        if value not in END_POLICIES:
+            raise DataError(f"{where}ends: unknown end policy {value!r} (one of {', '.join(END_POLICIES)})")
+    elif name in ("tension", "alpha"):
+        if type(value) not in (int, float) or not math.isfinite(value):
+            raise DataError(f"{where}{name}: expected a finite number, got {value!r}")
+        if name == "alpha" and not 0.0 <= value <= 1.0:
+            raise DataError(f"{where}alpha: must be between 0 and 1, got {value!r}")
+        value = float(value)
+    elif name == "samples":
+        if type(value) is not int or value < 1:
+            raise DataError(f"{where}samples: expected a whole number >= 1, got {value!r}")
+    return value
+
+
+def resolve(curve: ControlCurve, options: ConvertOptions) -> tuple[CurveSpec, int]:
+    """The curve's spec and samples per segment, after option precedence."""
+    chosen = dict(options.settings)
+    for name, value in curve.options.items():
+        checked = _check_option(name, value, "")
+        if name not in options.explicit:
+            chosen[name] = checked
+    spec = CurveSpec(chosen["type"], chosen["ends"], chosen["tension"], chosen["alpha"])
+    return spec, chosen["samples"]
+
+
+def _describe(curve: ControlCurve, index: int, several: bool) -> str:
+    if not several:
+        return ""
+    label = curve.curve_id if curve.curve_id is not None else index
+    return f"curve {label!r}: " if isinstance(label, str) else f"curve {label}: "
+
+
+def sample_curves(
+    curves: list[ControlCurve],
+    options: ConvertOptions,
+    warn: Callable[[str], None] = lambda message: None,
+) -> list[SampledCurve]:
+    """Build and sample every curve; errors name the file, line and curve."""
+    several = len(curves) > 1
+    sampled = []
+    for index, curve in enumerate(curves):
+        context = _describe(curve, index, several)
+        try:
+            spec, samples = resolve(curve, options)
+            built = build(curve, spec)
+            total = built.segment_count * samples + 1
+            if total > options.max_samples:
+                raise DataError(
+                    f"{total:,} samples would be written ({built.segment_count:,} segments x {samples});"
+                    f" raise --max-samples to allow it"
+                )
+            if spec.curve_type == "polynomial" and curve.points.shape[0] > POLYNOMIAL_WARN_POINTS:
+                degree = curve.points.shape[0] - 1
+                warn(
+                    f"{curve.source}: {context}polynomial of degree {degree}: high-degree interpolation"
+                    " oscillates wildly between the points (the lecture's argument for splines);"
+                    " consider --type cardinal"
+                )
+            points = sample(built, samples)
+        except DataError as error:
+            error.message = context + error.message
+            raise error.located(curve.source, curve.line) from None
+        label = curve.curve_id if curve.curve_id is not None else index
+        sampled.append(SampledCurve(label, points, curve.points, spec.ends == "closed"))
+    dims = {curve.dims for curve in sampled}
+    if len(dims) > 1:
+        raise DataError(
+            f"curves have different numbers of coordinates ({', '.join(map(str, sorted(dims)))})",
+            source=curves[0].source,
+        )
+    return sampled
+
+
+def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
+    if fmt == "csv":
+        write_csv(stream, sampled, options.precision)
+    elif fmt == "json":
+        write_json(stream, sampled, options.precision)
+    elif fmt == "svg":
+        svg = options.svg
+        svg.precision = options.precision
+        write_svg(stream, sampled, svg)
+    else:
+        raise ValueError(f"unknown output format {fmt!r}")
+
+
+def read_all(
+    inputs: Iterable[str], fmt: str | None, options: ConvertOptions, warn: Callable[[str], None]
+) -> list[ControlCurve]:
+    """Read every input's curves, in order."""
+    hermite = options.settings["type"] == "hermite"
+    curves: list[ControlCurve] = []
+    for path in inputs:
+        curves.extend(read_curves(path, fmt, hermite=hermite, warn=warn))
+    return curves

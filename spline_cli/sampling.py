@@ -1,0 +1,41 @@
+"""Sampling (SPEC section 4): each segment at u = 0, 1/N, ..., (N-1)/N, then
+the curve's very last point once, so S segments give S*N + 1 points."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import DataError
+from .model import BarycentricPolynomial, PiecewiseCubic
+
+Piecewise = PiecewiseCubic | BarycentricPolynomial
+
+
+def sample_count(curve: Piecewise, samples_per_segment: int) -> int:
+    return curve.segment_count * samples_per_segment + 1
+
+
+def sample(curve: Piecewise, samples_per_segment: int) -> np.ndarray:
+    """The sampled curve: shape (S * N + 1, dims).  A closed curve ends on
+    exactly its first sample."""
+    with np.errstate(all="ignore"):
+        body = curve.sample_uniform(samples_per_segment)
+    last = body[:1] if curve.closed else curve.end_point[None, :]
+    points = np.concatenate([body, last])
+    check_finite(points)
+    return points
+
+
+def check_finite(values: np.ndarray) -> None:
+    """A value that cannot be represented is a data error, never inf in the output."""
+    if not np.isfinite(values).all():
+        raise DataError("the curve leaves the range of double precision numbers (values too large)")
+
+
+def sample_parameters(curve: Piecewise, samples_per_segment: int) -> tuple[np.ndarray, np.ndarray]:
+    """Segment index and local u of every sample, the last one at u = 1."""
+    n = samples_per_segment
+    count = curve.segment_count * n
+    segment = np.append(np.arange(count) // n, curve.segment_count - 1)
+    u = np.append((np.arange(count) % n) / n, 1.0)
+    return segment, u

@@ -1,0 +1,186 @@
+"""Writers (SPEC section 6): sampled curves to CSV, JSON or SVG.
+
+Writers take a binary stream and a list of SampledCurve; they know nothing
+about which spline made the samples.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, BinaryIO
+
+import numpy as np
+
+from .numfmt import format_number, format_rows
+from .readers import coordinate_names
+
+OUTPUT_FORMATS = ("csv", "svg", "json")
+OVERLAYS = ("control", "points")
+#: Distinct stroke colours, one per curve in turn.
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
+
+
+@dataclass
+class SampledCurve:
+    """What a writer needs of one curve.
+
+    label: the id written in the ``curve`` column / JSON ``id`` / SVG title;
+    points: (samples, dims); control: (n, dims) control points (for overlays);
+    closed: whether the control polygon is a loop.
+    """
+
+    label: Any
+    points: np.ndarray
+    control: np.ndarray
+    closed: bool = False
+
+    @property
+    def dims(self) -> int:
+        return int(self.points.shape[1])
+
+
+def _csv_field(value: Any) -> str:
+    text = str(value)
+    if any(character in text for character in ',"\n\r') or text != text.strip():
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | None = None) -> None:
+    """Header row, then one row per sample; a leading ``curve`` column when
+    there are several curves."""
+    several = len(curves) > 1
+    names = coordinate_names(curves[0].dims)
+    stream.write((",".join((["curve"] if several else []) + names) + "\n").encode())
+    for curve in curves:
+        prefix = (_csv_field(curve.label) + ",").encode() if several else b""
+        stream.write(format_rows(curve.points, precision, prefix=prefix))
+
+
+def _json_scalar(value: Any) -> bytes:
+    import json
+
+    return json.dumps(value, ensure_ascii=False).encode()
+
+
+def write_json(stream: BinaryIO, curves: list[SampledCurve], precision: int | None = None) -> None:
+    """``{"curves": [{"id": ..., "points": [[x, y], ...]}, ...]}``, one point
+    per line so that differences read well."""
+    stream.write(b'{"curves":[\n')
+    for index, curve in enumerate(curves):
+        stream.write(b'{"id":' + _json_scalar(curve.label) + b',"points":[\n')
+        body = format_rows(curve.points, precision, row_end=b"],\n", prefix=b"[")
+        stream.write(body[:-2] + b"\n]}")
+        stream.write(b",\n" if index < len(curves) - 1 else b"\n")
+    stream.write(b"]}\n")
+
+
+@dataclass
+class SvgOptions:
+    y_up: bool = False
+    show: tuple[str, ...] = ()
+    precision: int | None = None
+    pixels: int = 800
+
+
+def _bounds(curves: list[SampledCurve], include_control: bool) -> tuple[float, float, float, float]:
+    lows, highs = [], []
+    for curve in curves:
+        arrays = [curve.points[:, :2]]
+        if include_control:
+            arrays.append(curve.control[:, :2])
+        for array in arrays:
+            lows.append(array.min(axis=0))
+            highs.append(array.max(axis=0))
+    low = np.min(lows, axis=0)
+    high = np.max(highs, axis=0)
+    return float(low[0]), float(low[1]), float(high[0]), float(high[1])
+
+
+def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions | None = None) -> None:
+    """A standalone SVG 1.1 document, one <polyline> per curve carrying the
+    curve's own coordinates; the view is fitted only through viewBox (and
+    --y-up through a transform).  3-D curves are drawn as their x, y
+    projection.
+
+    svgwrite builds the document around placeholders; the point lists are
+    streamed into them as text, never held in svgwrite's element tree.
+    """
+    import svgwrite
+    from svgwrite.base import BaseElement
+    from svgwrite.shapes import Polyline
+
+    options = options or SvgOptions()
+    fmt = lambda value: format_number(value, options.precision)  # noqa: E731
+    x0, y0, x1, y1 = _bounds(curves, bool(options.show))
+    extent = max(x1 - x0, y1 - y0)
+    if not np.isfinite(extent) or extent <= 0.0:
+        extent = max(1.0, abs(x0), abs(y0)) if extent == 0.0 else 1.0
+    margin = extent * 0.05
+    view = (x0 - margin, y0 - margin, (x1 - x0) + 2 * margin, (y1 - y0) + 2 * margin)
+    largest = max(view[2], view[3])
+    width = max(1, round(options.pixels * view[2] / largest))
+    height = max(1, round(options.pixels * view[3] / largest))
+    stroke = extent / 300.0
+
+    class StreamedPolyline(Polyline):
+        """A polyline whose points attribute is filled in while writing."""
+
+        def __init__(self, token: str, **extra: Any) -> None:
+            super().__init__(points=[], **extra)
+            self.token = token
+
+        def get_xml(self):
+            self.attribs["points"] = self.token
+            return BaseElement.get_xml(self)
+
+    drawing = svgwrite.Drawing(
+        size=(f"{width}px", f"{height}px"), profile="full", debug=False
+    )
+    drawing.attribs["viewBox"] = " ".join(fmt(value) for value in view)
+    root = drawing
+    if options.y_up:
+        root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(y0 + y1)})")
+        drawing.add(root)
+    streams: dict[str, np.ndarray] = {}
+    layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
+    for index, curve in enumerate(curves):
+        token = f"@@points-{index}@@"
+        streams[token] = curve.points[:, :2]
+        element = StreamedPolyline(
+            token, class_="curve", stroke=PALETTE[index % len(PALETTE)], stroke_width=fmt(stroke)
+        )
+        element.set_desc(title=str(curve.label))
+        layer.add(element)
+    if "control" in options.show:
+        group = root.add(
+            drawing.g(class_="control-polygon", fill="none", stroke="#888888",
+                      stroke_width=fmt(stroke / 2), stroke_dasharray=f"{fmt(stroke * 4)} {fmt(stroke * 2)}")
+        )
+        for index, curve in enumerate(curves):
+            token = f"@@control-{index}@@"
+            streams[token] = curve.control[:, :2]
+            element = StreamedPolyline(token)
+            if curve.closed:
+                element.elementname = "polygon"
+            group.add(element)
+    if "points" in options.show:
+        group = root.add(drawing.g(class_="control-points", fill="#444444"))
+        radius = fmt(stroke * 2)
+        for curve in curves:
+            for x, y in curve.control[:, :2]:
+                group.add(drawing.circle(center=(fmt(x), fmt(y)), r=radius))
+    import io
+
+    buffer = io.StringIO()
+    drawing.write(buffer, pretty=True, indent=1)
+    document = buffer.getvalue()
+    position = 0
+    for token, points in streams.items():
+        at = document.index(token, position)
+        stream.write(document[position:at].encode())
+        stream.write(format_rows(points, options.precision, row_end=b"\n")[:-1])
+        position = at + len(token)
+    stream.write(document[position:].encode())
+    if not document.endswith("\n"):
+        stream.write(b"\n")
