@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test golden lint clean
+.PHONY: demo test golden lint clean bench
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ test: $(STAMP)
 ## golden: regenerate tests/golden/ on purpose; review `git diff tests/golden` before committing
 golden: $(STAMP)
 	$(BIN)/python samples/run_cases.py tests/golden
+
+## bench: the benchmark of issue 3 (long: 1M and 10M points); writes bench/RESULTS.md
+bench: $(STAMP)
+	$(BIN)/python bench/run.py --write-results
 
 lint: $(STAMP)
 	$(BIN)/ruff check spline_cli tests samples

@@ -40,8 +40,12 @@ class FiniteFloat(click.ParamType):
                 self.fail(f"{value!r} is not a number", param, ctx)
         if not math.isfinite(number):
             self.fail(f"{value!r} is not a finite number", param, ctx)
-        if self.low is not None and number < self.low or self.high is not None and number > self.high:
-            self.fail(f"{value!r} is not between {self.low:g} and {self.high:g}", param, ctx)
+        if self.low is not None and number < self.low:
+            bound = f"between {self.low:g} and {self.high:g}" if self.high is not None else f">= {self.low:g}"
+            self.fail(f"{value!r} is not {bound}", param, ctx)
+        if self.high is not None and number > self.high:
+            bound = f"between {self.low:g} and {self.high:g}" if self.low is not None else f"<= {self.high:g}"
+            self.fail(f"{value!r} is not {bound}", param, ctx)
         return number
 
 
@@ -93,20 +97,44 @@ def cli() -> None:
     """
 
 
+#: The options that say which curve to build, shared by convert and info.
+CURVE_OPTIONS = (
+    click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal",
+                 show_default=True, help="Curve type (see below)."),
+    click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
+                 help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
+    click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
+                 help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
+    click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
+                 help="End policy (see below)."),
+    click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
+                 help="Samples per segment N: a curve of S segments gives S*N+1 points."),
+    click.option("--from", "input_format", type=click.Choice(("csv", "json")),
+                 help="Input format (default: from the extension, stdin is sniffed)."),
+)
+#: (setting, parameter) of the curve options a JSON curve may also set.
+CURVE_SETTINGS = (("type", "curve_type"), ("tension", "tension"), ("alpha", "alpha"), ("ends", "ends"),
+                  ("samples", "samples"))
+
+
+def curve_options(command):
+    """Declare CURVE_OPTIONS on a command, in this order."""
+    for option in reversed(CURVE_OPTIONS):
+        command = option(command)
+    return command
+
+
+def explicit_settings(ctx: click.Context) -> frozenset[str]:
+    """The curve settings given on the command line: they win over a JSON curve's own."""
+    return frozenset(
+        name for name, param in CURVE_SETTINGS
+        if ctx.get_parameter_source(param) is click.core.ParameterSource.COMMANDLINE
+    )
+
+
 @cli.command()
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
-@click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal", show_default=True,
-              help="Curve type (see below).")
-@click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
-              help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens.")
-@click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
-              help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal.")
-@click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
-              help="End policy (see below).")
-@click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
-              help="Samples per segment N: a curve of S segments gives S*N+1 points.")
-@click.option("--from", "input_format", type=click.Choice(("csv", "json")),
-              help="Input format (default: from the extension, stdin is sniffed).")
+@curve_options
 @click.option("--to", "output_format", type=click.Choice(("csv", "svg", "json")),
               help="Output format (default: from -o's extension, else csv).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
@@ -147,12 +175,7 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
     from .errors import DataError
 
     signal.signal(signal.SIGTERM, _on_signal)
-    explicit = frozenset(
-        name
-        for name, param in (("type", "curve_type"), ("tension", "tension"), ("alpha", "alpha"),
-                            ("ends", "ends"), ("samples", "samples"))
-        if ctx.get_parameter_source(param) is click.core.ParameterSource.COMMANDLINE
-    )
+    explicit = explicit_settings(ctx)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
     inputs = list(inputs) or ["-"]
@@ -225,6 +248,7 @@ def _convert_each(inputs, out_dir, input_format, fmt, options, warn) -> int:
         target = os.path.join(out_dir, name)
         if target in targets.values():
             raise click.UsageError(f"two inputs would both be written to {target}")
+        _check_not_an_input(target, inputs)
         targets[path] = target
     try:
         os.makedirs(out_dir, exist_ok=True)
@@ -246,6 +270,12 @@ def main() -> None:
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     cli(prog_name="spline-cli")
 
+
+# diff and info (issue 5) use curve_options and FiniteFloat above: import them last.
+from .commands import diff, info  # noqa: E402
+
+cli.add_command(diff)
+cli.add_command(info)
 
 if __name__ == "__main__":
     main()

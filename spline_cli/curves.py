@@ -1,9 +1,14 @@
 """Build a piecewise curve from control points: one small builder per type.
 
-Each builder turns a ControlCurve into the common representation
-(PiecewiseCubic, or BarycentricPolynomial for the direct approach).  The end
-policies are small variations of one thing: how the point list is padded
-before it is cut into windows of four (``pad_points``).
+Every local type (the lecture's local control: a segment depends on a window
+of four points, or two points and their tangents) is described by a
+``LocalPlan``: how the end policy pads the point list, how wide a window is,
+and one function turning a run of padded points into segment coefficients.
+The end policies are small variations of one thing: the padding.
+
+Because each segment depends on its own window only, a plan can build any
+range of segments on its own: the converter streams a curve of any length in
+chunks (``piece``), and the result is byte-identical to building it whole.
 
 Translation commutativity (blending functions sum to 1) lets every segment be
 computed in coordinates relative to its own point p_k, with p_k added back to
@@ -13,7 +18,9 @@ offsets (1e15 + small wiggles) keep their small details.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -61,114 +68,117 @@ def segment_count(curve_type: str, ends: str, n: int) -> int:
     return n - 1
 
 
-def pad_points(points: np.ndarray, ends: str, repeat: int = 1, reflect: bool = False) -> np.ndarray:
-    """Extend the points so that windows of four give every segment.
+# ------------------------------------------------------------- padding
 
-    open: as they are; closed: loop around (indices modulo n);
-    otherwise each end point is repeated ``repeat`` more times ("double up
-    end points"), or with ``reflect`` replaced by a phantom point reflected
-    through it (p_{-1} = 2 p_0 - p_1).
+
+@dataclass(frozen=True)
+class Padding:
+    """How an end policy extends the point list before it is cut into windows.
+
+    before / after: rows added in front of p_0 and after p_{n-1};
+    mode: ``loop`` (indices modulo n: "loop the spline around"), ``repeat``
+    ("double up end points", tripled for a clamped B-spline), or ``reflect``
+    (a phantom point 2 p_0 - p_1 through each end point).
     """
+
+    before: int = 0
+    after: int = 0
+    mode: str = "repeat"
+
+    def rows(self, points: Any, start: int, stop: int) -> np.ndarray:
+        """Rows start..stop-1 of the padded list, reading only those points."""
+        n, dims = points.shape[0], points.shape[1]
+        first, last = start - self.before, stop - self.before  # indices into points
+        parts = []
+        if first < 0:
+            parts.append(self._outside(points, range(first, min(0, last)), dims))
+        if last > 0 and first < n:
+            parts.append(np.asarray(points[max(first, 0) : min(last, n)], dtype=float))
+        if last > n:
+            parts.append(self._outside(points, range(max(n, first), last), dims))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+    def _outside(self, points: Any, indices: range, dims: int) -> np.ndarray:
+        """Padding rows for indices before 0 or past n - 1."""
+        n = points.shape[0]
+        rows = []
+        for index in indices:
+            if self.mode == "loop":
+                rows.append(np.asarray(points[index % n], dtype=float))
+            elif self.mode == "reflect":
+                end, inner = (0, 1) if index < 0 else (n - 1, n - 2)
+                rows.append(2.0 * np.asarray(points[end], dtype=float) - np.asarray(points[inner], dtype=float))
+            else:
+                rows.append(np.asarray(points[0 if index < 0 else n - 1], dtype=float))
+        return np.array(rows).reshape(-1, dims)
+
+
+def window_padding(ends: str, repeat: int = 1, reflect: bool = False) -> Padding:
+    """Padding for the four-point window types."""
     if ends == "open":
-        return points
+        return Padding()
     if ends == "closed":
-        return np.concatenate([points[-1:], points, points[:2]])
+        return Padding(1, 2, "loop")
     if reflect:
-        before = 2.0 * points[0] - points[1]
-        after = 2.0 * points[-1] - points[-2]
-        return np.concatenate([before[None], points, after[None]])
-    first = np.repeat(points[:1], repeat, axis=0)
-    last = np.repeat(points[-1:], repeat, axis=0)
-    return np.concatenate([first, points, last])
+        return Padding(1, 1, "reflect")
+    return Padding(repeat, repeat, "repeat")
 
 
-def windows(padded: np.ndarray) -> np.ndarray:
+def pad_points(points: np.ndarray, ends: str, repeat: int = 1, reflect: bool = False) -> np.ndarray:
+    """The whole padded point list (for inspection and tests)."""
+    padding = window_padding(ends, repeat, reflect)
+    return padding.rows(points, 0, len(points) + padding.before + padding.after)
+
+
+# ------------------------------------------------------------- segment functions
+
+
+def windows(padded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Sliding windows of four points, relative to each window's p_k.
 
-    padded: (n, dims) -> local geometry (n - 3, 4, dims) and origins (n - 3, dims).
+    padded: (m, dims) -> local geometry (m - 3, 4, dims) and origins (m - 3, dims).
     """
-    view = np.lib.stride_tricks.sliding_window_view(padded, 4, axis=0)  # (n-3, D, 4)
+    view = np.lib.stride_tricks.sliding_window_view(padded, 4, axis=0)  # (m-3, D, 4)
     geometry = np.swapaxes(view, 1, 2)
     origin = geometry[:, 1, :]
     return geometry - origin[:, None, :], origin.copy()
 
 
-def cubic_from_windows(
-    matrix: np.ndarray, padded: np.ndarray, scale: float, closed: bool
-) -> PiecewiseCubic:
-    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four.
+def matrix_segments(matrix: np.ndarray, scale: float) -> Callable:
+    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four."""
 
-    The end point is the constant term of one more window, so it is the
-    exact value the next segment would start with.
-    """
-    local, origin = windows(padded)
-    coeffs = apply_basis(matrix, local)
-    if scale != 1.0:
-        coeffs /= scale
-    coeffs[:, 3] += origin
-    tail = np.concatenate([padded[-3:], padded[-1:]])
-    tail_local, tail_origin = windows(tail)
-    end = apply_basis(matrix, tail_local)[0, 3]
-    if scale != 1.0:
-        end = end / scale
-    end = end + tail_origin[0]
-    breaks = np.arange(coeffs.shape[0] + 1, dtype=float)
-    return PiecewiseCubic(coeffs, breaks, end, closed)
+    def segments(padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        local, origin = windows(padded)
+        coeffs = apply_basis(matrix, local)
+        if scale != 1.0:
+            coeffs /= scale
+        coeffs[:, 3] += origin
+        return coeffs, np.ones(coeffs.shape[0])
+
+    return segments
 
 
 def hermite_segments(
-    starts: np.ndarray, ends_: np.ndarray, start_tangents: np.ndarray, end_tangents: np.ndarray
+    starts: np.ndarray, finishes: np.ndarray, start_tangents: np.ndarray, end_tangents: np.ndarray
 ) -> np.ndarray:
     """Coefficients of [u^3 u^2 u 1] . M_Hermite . [p_k, p_{k+1}, D_k, D_{k+1}],
     computed relative to p_k: (segments, 4, dims)."""
-    geometry = np.stack(
-        [np.zeros_like(starts), ends_ - starts, start_tangents, end_tangents], axis=1
-    )
+    geometry = np.stack([np.zeros_like(starts), finishes - starts, start_tangents, end_tangents], axis=1)
     coeffs = apply_basis(M_Hermite, geometry)
     coeffs[:, 3] += starts
     return coeffs
 
 
-def _successors(points: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Indices of each segment's first and second point."""
-    n = points.shape[0]
-    first = np.arange(n if closed else n - 1)
-    return first, (first + 1) % n
+def hermite_pairs(points: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    coeffs = hermite_segments(points[:-1], points[1:], tangents[:-1], tangents[1:])
+    return coeffs, np.ones(coeffs.shape[0])
 
 
-def build_hermite(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic:
-    if curve.tangents is None:
-        raise DataError("hermite needs tangents (dx, dy columns or a JSON \"tangents\" list)")
-    closed = spec.ends == "closed"
-    first, second = _successors(curve.points, closed)
-    points, tangents = curve.points, curve.tangents
-    coeffs = hermite_segments(points[first], points[second], tangents[first], tangents[second])
-    end = points[second[-1]].copy()
-    return PiecewiseCubic(coeffs, np.arange(len(first) + 1, dtype=float), end, closed)
-
-
-def build_linear(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic:
-    closed = spec.ends == "closed"
-    first, second = _successors(curve.points, closed)
-    starts = curve.points[first]
-    coeffs = np.zeros((len(first), 4, curve.dims))
-    coeffs[:, 2] = curve.points[second] - starts
-    coeffs[:, 3] = starts
-    end = curve.points[second[-1]].copy()
-    return PiecewiseCubic(coeffs, np.arange(len(first) + 1, dtype=float), end, closed)
-
-
-def build_cardinal(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic:
-    padded = pad_points(curve.points, spec.ends)
-    matrix = M_Cardinal(cardinal_scale(spec.tension))
-    return cubic_from_windows(matrix, padded, 1.0, spec.ends == "closed")
-
-
-def build_bspline(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic:
-    # clamped triples the end points (d3's curveBasis): the curve starts at p_0.
-    repeat = 2 if spec.ends == "clamped" else 1
-    padded = pad_points(curve.points, spec.ends, repeat=repeat)
-    return cubic_from_windows(M_BSpline, padded, BSPLINE_SCALE, spec.ends == "closed")
+def linear_pairs(points: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    coeffs = np.zeros((points.shape[0] - 1, 4, points.shape[1]))
+    coeffs[:, 2] = points[1:] - points[:-1]
+    coeffs[:, 3] = points[:-1]
+    return coeffs, np.ones(coeffs.shape[0])
 
 
 def _safe_divide(numerator: np.ndarray, denominator: np.ndarray) -> np.ndarray:
@@ -186,33 +196,108 @@ def chord_lengths(points: np.ndarray) -> np.ndarray:
     return scale * np.sqrt(np.sum((delta / safe[:, None]) ** 2, axis=1))
 
 
-def build_catmull_rom(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic:
-    alpha = spec.alpha
-    if alpha == 0.0 and spec.ends in ("open", "closed"):
-        # Uniform Catmull-Rom is the cardinal spline with t = 0 (SPEC 2).
-        return build_cardinal(curve, CurveSpec("cardinal", spec.ends, 0.0))
-    padded = pad_points(curve.points, spec.ends, reflect=True)
-    chords = chord_lengths(padded)
-    intervals = chords**alpha if alpha != 0.0 else np.ones_like(chords)
-    local, origin = windows(padded)  # relative to p_k = window point 1
-    p0, p2, p3 = local[:, 0], local[:, 2], local[:, 3]
-    d01, d12, d23 = intervals[:-2], intervals[1:-1], intervals[2:]
-    # Barry-Goldman / Catmull-Rom tangents for knots t0 < t1 < t2 < t3,
-    # scaled to u in [0, 1] over [t1, t2] (p1 = 0 in local coordinates):
-    # m1 = (p2 - p1) + d12 [(p1 - p0)/d01 - (p2 - p0)/(d01 + d12)]
-    # m2 = (p2 - p1) + d12 [(p3 - p2)/d23 - (p3 - p1)/(d12 + d23)]
-    scale = d12[:, None]
-    m1 = p2 + scale * (_safe_divide(-p0, d01) - _safe_divide(p2 - p0, d01 + d12))
-    m2 = p2 + scale * (_safe_divide(p3 - p2, d23) - _safe_divide(p3, d12 + d23))
-    degenerate = (d12 == 0.0)[:, None]  # p_k == p_{k+1}: a single point
-    m1 = np.where(degenerate, 0.0, m1)
-    m2 = np.where(degenerate, 0.0, m2)
-    coeffs = hermite_segments(origin, origin + p2, m1, m2)
-    end = padded[-2].copy()
-    breaks = np.concatenate([[0.0], np.cumsum(d12)]) if alpha != 0.0 else None
-    if breaks is None:
-        breaks = np.arange(coeffs.shape[0] + 1, dtype=float)
-    return PiecewiseCubic(coeffs, breaks, end, spec.ends == "closed")
+def catmull_rom_segments(alpha: float) -> Callable:
+    """Catmull-Rom segments with knot intervals |p_{i+1} - p_i|^alpha."""
+
+    def segments(padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        chords = chord_lengths(padded)
+        intervals = chords**alpha if alpha != 0.0 else np.ones_like(chords)
+        local, origin = windows(padded)  # relative to p_k = window point 1
+        p0, p2, p3 = local[:, 0], local[:, 2], local[:, 3]
+        d01, d12, d23 = intervals[:-2], intervals[1:-1], intervals[2:]
+        # Barry-Goldman tangents for knots t0 < t1 < t2 < t3, scaled to u in
+        # [0, 1] over [t1, t2] (p1 = 0 in local coordinates):
+        # m1 = (p2 - p1) + d12 [(p1 - p0)/d01 - (p2 - p0)/(d01 + d12)]
+        # m2 = (p2 - p1) + d12 [(p3 - p2)/d23 - (p3 - p1)/(d12 + d23)]
+        scale = d12[:, None]
+        m1 = p2 + scale * (_safe_divide(-p0, d01) - _safe_divide(p2 - p0, d01 + d12))
+        m2 = p2 + scale * (_safe_divide(p3 - p2, d23) - _safe_divide(p3, d12 + d23))
+        degenerate = (d12 == 0.0)[:, None]  # p_k == p_{k+1}: a single point
+        m1 = np.where(degenerate, 0.0, m1)
+        m2 = np.where(degenerate, 0.0, m2)
+        return hermite_segments(origin, origin + p2, m1, m2), d12
+
+    return segments
+
+
+# ------------------------------------------------------------- plans
+
+
+@dataclass
+class LocalPlan:
+    """A local curve type applied to one curve's points.
+
+    points / tangents: (n, dims) arrays or PointStores (only the rows a
+    range needs are read); width: points per window (4, or 2 for hermite and
+    linear); segments: the type's function from padded rows to
+    (coefficients, knot intervals).
+    """
+
+    points: Any
+    tangents: Any
+    padding: Padding
+    width: int
+    segments: Callable
+    segment_count: int
+    closed: bool
+
+    def piece(self, first: int, stop: int) -> PiecewiseCubic:
+        """Segments first..stop-1 (breaks relative to segment ``first``)."""
+        rows = self.padding.rows(self.points, first, stop + self.width - 1)
+        tangent_rows = None
+        if self.tangents is not None:
+            tangent_rows = self.padding.rows(self.tangents, first, stop + self.width - 1)
+        coeffs, intervals = self.segments(rows, tangent_rows)
+        breaks = np.cumsum(np.concatenate([[0.0], intervals]))
+        return PiecewiseCubic(coeffs, breaks, self.end_point() if stop == self.segment_count else None, self.closed)
+
+    def end_point(self) -> np.ndarray:
+        """P_{S-1}(1) exactly: the value the segment after the last would start
+        with (for four-point windows the constant term of one more window)."""
+        total = self.segment_count
+        if self.width == 2:
+            return self.padding.rows(self.points, total, total + 1)[0]
+        rows = self.padding.rows(self.points, total, total + 3)
+        tail = np.concatenate([rows, rows[-1:]])  # the fourth point has weight 0
+        coeffs, _ = self.segments(tail, None)
+        return coeffs[0, 3]
+
+    def build(self) -> PiecewiseCubic:
+        """All segments at once: the same arithmetic as any chunk of them."""
+        whole = self.piece(0, self.segment_count)
+        whole.end_point = self.end_point()
+        return whole
+
+    def sample_chunk(self, first: int, stop: int, samples_per_segment: int) -> np.ndarray:
+        return self.piece(first, stop).sample_uniform(samples_per_segment)
+
+
+@dataclass
+class PolynomialPlan:
+    """The direct approach holds all its points (it has no local control)."""
+
+    polynomial: BarycentricPolynomial
+
+    @property
+    def segment_count(self) -> int:
+        return self.polynomial.segment_count
+
+    @property
+    def closed(self) -> bool:
+        return False
+
+    def end_point(self) -> np.ndarray:
+        return self.polynomial.end_point
+
+    def build(self) -> BarycentricPolynomial:
+        return self.polynomial
+
+    def sample_chunk(self, first: int, stop: int, samples_per_segment: int) -> np.ndarray:
+        n = samples_per_segment
+        count = (stop - first) * n
+        index = np.arange(count)
+        t = (first + index // n) + (index % n) / n
+        return self.polynomial.evaluate_at(t)
 
 
 def barycentric_weights(count: int) -> np.ndarray:
@@ -229,40 +314,48 @@ def barycentric_weights(count: int) -> np.ndarray:
     return signs * magnitude
 
 
-def build_polynomial(curve: ControlCurve, spec: CurveSpec) -> BarycentricPolynomial:
-    if spec.ends == "closed":
-        raise DataError("polynomial cannot be closed: the direct approach has no loop (use another --ends)")
-    return BarycentricPolynomial(curve.points.copy(), barycentric_weights(curve.points.shape[0]))
-
-
-BUILDERS = {
-    "hermite": build_hermite,
-    "cardinal": build_cardinal,
-    "catmull-rom": build_catmull_rom,
-    "bspline": build_bspline,
-    "polynomial": build_polynomial,
-    "linear": build_linear,
-}
-
-
-def build(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic | BarycentricPolynomial:
-    """Check the curve against the spec and build its piecewise form."""
-    if spec.curve_type not in BUILDERS:
+def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
+    """Check the curve against the spec and describe how to build it."""
+    if spec.curve_type not in CURVE_TYPES:
         raise DataError(f"unknown curve type {spec.curve_type!r}")
     if spec.ends not in END_POLICIES:
         raise DataError(f"unknown end policy {spec.ends!r}")
-    n = curve.points.shape[0]
+    points = curve.points
+    n = len(points)
     needed = minimum_points(spec.curve_type, spec.ends)
     if n < needed:
-        raise DataError(
-            f"{spec.curve_type} with --ends {spec.ends} needs at least {needed} points, got {n}"
-        )
-    if spec.curve_type == "hermite" and curve.tangents is not None:
-        if curve.tangents.shape != curve.points.shape:
-            raise DataError(
-                f"hermite needs one tangent per point: {curve.tangents.shape[0]} tangents"
-                f" for {n} points"
-            )
+        raise DataError(f"{spec.curve_type} with --ends {spec.ends} needs at least {needed} points, got {n}")
+    closed = spec.ends == "closed"
+    total = segment_count(spec.curve_type, spec.ends, n)
+    kind = spec.curve_type
+    if kind == "polynomial":
+        if closed:
+            raise DataError("polynomial cannot be closed: the direct approach has no loop (use another --ends)")
+        points = np.asarray(points, dtype=float)
+        return PolynomialPlan(BarycentricPolynomial(points.copy(), barycentric_weights(n)))
+    pairs = Padding(0, 1, "loop") if closed else Padding()
+    if kind == "hermite":
+        if curve.tangents is None:
+            raise DataError('hermite needs tangents (dx, dy columns or a JSON "tangents" list)')
+        if tuple(curve.tangents.shape) != tuple(points.shape):
+            raise DataError(f"hermite needs one tangent per point: {len(curve.tangents)} tangents for {n} points")
+        return LocalPlan(points, curve.tangents, pairs, 2, hermite_pairs, total, closed)
+    if kind == "linear":
+        return LocalPlan(points, None, pairs, 2, linear_pairs, total, closed)
+    if kind == "bspline":
+        # clamped triples the end points (d3's curveBasis): the curve starts at p_0.
+        padding = window_padding(spec.ends, repeat=2 if spec.ends == "clamped" else 1)
+        return LocalPlan(points, None, padding, 4, matrix_segments(M_BSpline, BSPLINE_SCALE), total, closed)
+    if kind == "catmull-rom" and not (spec.alpha == 0.0 and spec.ends in ("open", "closed")):
+        padding = window_padding(spec.ends, reflect=True)
+        return LocalPlan(points, None, padding, 4, catmull_rom_segments(spec.alpha), total, closed)
+    # cardinal; uniform Catmull-Rom is the cardinal spline with t = 0 (SPEC 2).
+    tension = spec.tension if kind == "cardinal" else 0.0
+    matrix = M_Cardinal(cardinal_scale(tension))
+    return LocalPlan(points, None, window_padding(spec.ends), 4, matrix_segments(matrix, 1.0), total, closed)
+
+
+def build(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic | BarycentricPolynomial:
+    """The curve's piecewise form, all segments at once."""
     with np.errstate(all="ignore"):
-        result = BUILDERS[spec.curve_type](curve, spec)
-    return result
+        return plan(curve, spec).build()

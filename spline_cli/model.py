@@ -19,8 +19,6 @@ from typing import Any
 
 import numpy as np
 
-from .basis import power_basis
-
 
 @dataclass
 class ControlCurve:
@@ -169,21 +167,27 @@ class BarycentricPolynomial:
         """p(t) or a derivative at global parameters t: shape (len(t), dims)."""
         t = np.asarray(t, dtype=float)
         values = self.node_values(derivative)
+        # Translation commutativity: interpolate relative to the first node
+        # value, so that huge offsets (1e15 + small wiggles) keep their details.
+        origin = values[0]
+        relative = values - origin
         out = np.empty((t.shape[0], self.dims))
         nodes = self.breaks
         rows_per_block = max(1, block // (nodes.shape[0] * self.dims))
         for start in range(0, t.shape[0], rows_per_block):
             stop = min(t.shape[0], start + rows_per_block)
-            out[start:stop] = self._interpolate(t[start:stop], nodes, values)
+            out[start:stop] = self._interpolate(t[start:stop], nodes, values, relative, origin)
         return out
 
-    def _interpolate(self, t: np.ndarray, nodes: np.ndarray, values: np.ndarray) -> np.ndarray:
+    def _interpolate(
+        self, t: np.ndarray, nodes: np.ndarray, values: np.ndarray, relative: np.ndarray, origin: np.ndarray
+    ) -> np.ndarray:
         diff = t[:, None] - nodes[None, :]  # (M, m)
         exact = diff == 0.0
         kernel = self.weights[None, :] / np.where(exact, 1.0, diff)
         # Sums over the nodes as a plain reduction (no BLAS): deterministic.
-        numer = (kernel[:, :, None] * values[None, :, :]).sum(axis=1)
-        result = numer / kernel.sum(axis=1)[:, None]
+        numer = (kernel[:, :, None] * relative[None, :, :]).sum(axis=1)
+        result = numer / kernel.sum(axis=1)[:, None] + origin
         on_node = exact.any(axis=1)
         if on_node.any():
             rows = np.nonzero(on_node)[0]

@@ -49,6 +49,13 @@ class ConvertOptions:
     max_samples: int = MAX_SAMPLES_DEFAULT
 
 
+def _is_finite(number: int | float) -> bool:
+    try:
+        return math.isfinite(number)
+    except OverflowError:  # an integer beyond double range
+        return False
+
+
 def _check_option(name: str, value: Any, where: str) -> Any:
     """Validate one per-curve JSON option."""
     if name == "type":
@@ -58,7 +65,7 @@ def _check_option(name: str, value: Any, where: str) -> Any:
         if value not in END_POLICIES:
             raise DataError(f"{where}ends: unknown end policy {value!r} (one of {', '.join(END_POLICIES)})")
     elif name in ("tension", "alpha"):
-        if type(value) not in (int, float) or not math.isfinite(value):
+        if type(value) not in (int, float) or not _is_finite(value):
             raise DataError(f"{where}{name}: expected a finite number, got {value!r}")
         if name == "alpha" and not 0.0 <= value <= 1.0:
             raise DataError(f"{where}alpha: must be between 0 and 1, got {value!r}")

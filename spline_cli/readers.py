@@ -24,6 +24,7 @@ JSON_EXTENSIONS = {".json"}
 COORDINATE_NAMES = ("x", "y", "z")
 TANGENT_NAMES = ("dx", "dy", "dz")
 ID_NAMES = ("curve", "id")
+HEADER_NAMES = {*COORDINATE_NAMES, *TANGENT_NAMES, *ID_NAMES}
 CURVE_OPTION_KEYS = ("type", "tension", "alpha", "ends", "samples")
 CURVE_KEYS = {"points", "tangents", "id", *CURVE_OPTION_KEYS}
 #: Larger JSON is refused with a clear message (CSV has no such limit).
@@ -58,7 +59,12 @@ def read_source(path: str) -> tuple[str, bytes]:
     import sys
 
     if path == "-":
-        return STDIN_NAME, sys.stdin.buffer.read()
+        if sys.stdin is None:  # started with stdin closed (`<&-`)
+            raise DataError("cannot read input: standard input is closed", source=STDIN_NAME)
+        try:
+            return STDIN_NAME, sys.stdin.buffer.read()
+        except OSError as error:
+            raise DataError(f"cannot read input: {error.strerror or error}", source=STDIN_NAME) from None
     try:
         with open(path, "rb") as handle:
             return path, handle.read()
@@ -142,6 +148,18 @@ def _is_number(field: str) -> bool:
     return True
 
 
+def _is_header(fields: list[str]) -> bool:
+    """A first row with a field that is not a number is a header, unless it
+    mixes numbers with no column name we know: that is a data row with a
+    typo, reported at its line and column."""
+    numeric = [_is_number(field) for field in fields]
+    if all(numeric):
+        return False
+    if not any(numeric):
+        return True
+    return any(field.strip().strip('"').lower() in HEADER_NAMES for field in fields)
+
+
 def detect_delimiter(line: str) -> str | None:
     """Tab or whitespace (None), semicolon, or comma, from the first row."""
     if "\t" in line:
@@ -207,7 +225,8 @@ class _Layout:
             if hermite:
                 if self.width < 4 or self.width % 2:
                     raise DataError(
-                        f"hermite without a header needs coordinates then as many tangent columns; got {self.width} columns",
+                        "hermite without a header needs coordinates then as many tangent columns;"
+                        f" got {self.width} columns",
                         line=line,
                     )
                 half = self.width // 2
@@ -236,7 +255,7 @@ def parse_csv(text: str, hermite: bool = False) -> list[ControlCurve]:
         if layout is None:
             delimiter = detect_delimiter(line)
             fields = _split(line, delimiter)
-            header = not all(_is_number(field) for field in fields)
+            header = _is_header(fields)
             layout = _Layout(fields, header, hermite, number)
             if header:
                 continue
@@ -351,11 +370,20 @@ def _json_rows(value: Any, where: str) -> np.ndarray:
     try:
         array = np.array(value, dtype=float)
     except OverflowError:
-        array = np.array([[float(number) for number in row] for row in value])
+        array = np.array([[_as_float(number) for number in row] for row in value])
     if not np.isfinite(array).all():
         index, position = np.argwhere(~np.isfinite(array))[0]
         raise DataError(f"{where}[{index}][{position}]: number out of range for double precision")
     return array
+
+
+def _as_float(number: int | float) -> float:
+    """An integer beyond double range becomes inf, so that it is reported
+    with its position like 1e400."""
+    try:
+        return float(number)
+    except OverflowError:
+        return math.inf
 
 
 def _json_curve(item: dict, prefix: str, warn: Warn) -> ControlCurve:

@@ -6,18 +6,21 @@ about which spline made the samples.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any, BinaryIO
 
 import numpy as np
 
-from .numfmt import format_number, format_rows
+from .numfmt import format_number, format_rows, prepare
 from .readers import coordinate_names
 
 OUTPUT_FORMATS = ("csv", "svg", "json")
 OVERLAYS = ("control", "points")
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
+#: Characters that XML 1.0 cannot carry, even escaped (they become U+FFFD in an SVG title).
+NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
 
 @dataclass
@@ -83,13 +86,16 @@ class SvgOptions:
     pixels: int = 800
 
 
-def _bounds(curves: list[SampledCurve], include_control: bool) -> tuple[float, float, float, float]:
+def _bounds(
+    curves: list[SampledCurve], include_control: bool, precision: int | None
+) -> tuple[float, float, float, float]:
+    """x0, y0, x1, y1 of what is drawn: the coordinates as written (rounded)."""
     lows, highs = [], []
     for curve in curves:
         arrays = [curve.points[:, :2]]
         if include_control:
             arrays.append(curve.control[:, :2])
-        for array in arrays:
+        for array in (prepare(array, precision) for array in arrays):
             lows.append(array.min(axis=0))
             highs.append(array.max(axis=0))
     low = np.min(lows, axis=0)
@@ -111,8 +117,10 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     from svgwrite.shapes import Polyline
 
     options = options or SvgOptions()
-    fmt = lambda value: format_number(value, options.precision)  # noqa: E731
-    x0, y0, x1, y1 = _bounds(curves, bool(options.show))
+    # --precision rounds the coordinates only: the view, line widths and radii
+    # keep full precision (a stroke of 0.0067 must not become 0.0).
+    fmt = format_number
+    x0, y0, x1, y1 = _bounds(curves, bool(options.show), options.precision)
     extent = max(x1 - x0, y1 - y0)
     if not np.isfinite(extent) or extent <= 0.0:
         extent = max(1.0, abs(x0), abs(y0)) if extent == 0.0 else 1.0
@@ -143,14 +151,18 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
         root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(y0 + y1)})")
         drawing.add(root)
     streams: dict[str, np.ndarray] = {}
+    # The placeholders must not occur in any curve's title (its label).
+    marker = "@@"
+    while any(marker in str(curve.label) for curve in curves):
+        marker += "@"
     layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
     for index, curve in enumerate(curves):
-        token = f"@@points-{index}@@"
+        token = f"{marker}points-{index}{marker}"
         streams[token] = curve.points[:, :2]
         element = StreamedPolyline(
             token, class_="curve", stroke=PALETTE[index % len(PALETTE)], stroke_width=fmt(stroke)
         )
-        element.set_desc(title=str(curve.label))
+        element.set_desc(title=NOT_XML.sub("\ufffd", str(curve.label)))
         layer.add(element)
     if "control" in options.show:
         group = root.add(
@@ -158,7 +170,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
                       stroke_width=fmt(stroke / 2), stroke_dasharray=f"{fmt(stroke * 4)} {fmt(stroke * 2)}")
         )
         for index, curve in enumerate(curves):
-            token = f"@@control-{index}@@"
+            token = f"{marker}control-{index}{marker}"
             streams[token] = curve.control[:, :2]
             element = StreamedPolyline(token)
             if curve.closed:
@@ -169,7 +181,8 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
         radius = fmt(stroke * 2)
         for curve in curves:
             for x, y in curve.control[:, :2]:
-                group.add(drawing.circle(center=(fmt(x), fmt(y)), r=radius))
+                center = (format_number(x, options.precision), format_number(y, options.precision))
+                group.add(drawing.circle(center=center, r=radius))
     import io
 
     buffer = io.StringIO()

@@ -1,0 +1,676 @@
+"""The benchmark of issue 3: spline-cli against its peers, side by side.
+
+    .venv/bin/python bench/run.py [--quick] [--runs 3] [--write-results] [--only GROUP,...]
+
+It generates its inputs with a fixed seed into bench/data/ (reused when they
+exist; ``rm -rf bench/data`` regenerates them), installs GNU plotutils with apt
+when its ``spline`` is missing (the peer is skipped, with a message, where that
+is not possible), runs every job as a child process and measures its wall time
+and its peak resident memory (``os.wait4``'s ru_maxrss: the largest of the
+child and of the processes it waited for, not their sum). The commands of one
+group are run round-robin, the start rotating every round, so that noise on
+this shared machine hits spline-cli and its peer alike; the table shows the
+median wall time and the largest peak RSS over the runs.
+
+Groups (``--only``): small, batch, 100k, 1m, mem1m, mem10m (skipped by --quick).
+Only the standard library and numpy are used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import resource
+import shlex
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+BENCH = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(BENCH)
+DATA = os.path.join(BENCH, "data")
+OUT = os.path.join(BENCH, "out")
+LOGS = os.path.join(OUT, "logs")
+RESULTS = os.path.join(BENCH, "RESULTS.md")
+SCIPY_SCRIPT = os.path.join(BENCH, "peers", "scipy_script.py")
+
+SEED = 20240603
+SAMPLES = 16  # per segment, spline-cli's default
+SMALL_FILES = 1000
+SMALL_POINTS = 20
+MEMORY_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "linear")
+MEMORY_LIMIT_MB = 100
+GROUPS = ("small", "batch", "100k", "1m", "mem1m", "mem10m")
+SIZES = {"100k": 100_000, "1m": 1_000_000, "10m": 10_000_000}
+CHUNK_ROWS = 250_000  # rows per chunk when writing the inputs
+MIB = 1024 * 1024
+
+
+def log(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def rel(path: str) -> str:
+    """A path relative to the repository (the children run there)."""
+    return os.path.relpath(path, ROOT)
+
+
+# ------------------------------------------------------------------ inputs
+
+
+def walk_path(size: str, tangents: bool = False) -> str:
+    return os.path.join(DATA, f"walk_{size}{'_tangents' if tangents else ''}.txt")
+
+
+def write_walk(size: str, with_tangents: bool) -> None:
+    """A 2-D random walk of SIZES[size] points, written chunk by chunk.
+
+    ``walk_<size>.txt``: x y per line, '%.17g', whitespace-separated (what
+    plotutils reads). With ``with_tangents`` also ``walk_<size>_tangents.txt``:
+    the same points with a tangent each, x y dx dy, no header (what
+    ``--type hermite`` reads): the tangent is the step to the next point.
+    """
+    count = SIZES[size]
+    targets = [walk_path(size)] + ([walk_path(size, True)] if with_tangents else [])
+    if all(os.path.exists(path) for path in targets):
+        return
+    started = time.perf_counter()
+    rng = np.random.default_rng([SEED, count])
+    temporaries = [path + ".tmp" for path in targets]
+    handles = [open(path, "w") for path in temporaries]
+    try:
+        position = np.zeros(2)
+        for start in range(0, count, CHUNK_ROWS):
+            rows = min(CHUNK_ROWS, count - start)
+            steps = rng.standard_normal((rows, 2))
+            # p[k+1] = p[k] + step[k], summed in order: the same numbers for any chunk size.
+            points = np.cumsum(np.vstack([position, steps[:-1]]), axis=0)
+            position = points[-1] + steps[-1]
+            handles[0].write("%.17g %.17g\n" * rows % tuple(points.ravel()))
+            if with_tangents:
+                both = np.hstack([points, steps])
+                handles[1].write("%.17g %.17g %.17g %.17g\n" * rows % tuple(both.ravel()))
+    finally:
+        for handle in handles:
+            handle.close()
+    for temporary, path in zip(temporaries, targets, strict=True):
+        os.replace(temporary, path)
+    log(f"generated {', '.join(rel(p) for p in targets)} in {time.perf_counter() - started:.1f} s")
+
+
+def ten_point_path() -> str:
+    return os.path.join(DATA, "ten.csv")
+
+
+def small_paths() -> list[str]:
+    return [os.path.join(DATA, "small", f"p{index:04d}.txt") for index in range(SMALL_FILES)]
+
+
+def write_small_inputs() -> None:
+    if not os.path.exists(ten_point_path()):
+        rng = np.random.default_rng([SEED, 10])
+        points = np.cumsum(rng.standard_normal((10, 2)), axis=0)
+        with open(ten_point_path() + ".tmp", "w") as handle:
+            handle.write("x,y\n" + "%.17g,%.17g\n" * 10 % tuple(points.ravel()))
+        os.replace(ten_point_path() + ".tmp", ten_point_path())
+    paths = small_paths()
+    if all(os.path.exists(path) for path in paths):
+        return
+    os.makedirs(os.path.dirname(paths[0]), exist_ok=True)
+    rng = np.random.default_rng([SEED, SMALL_FILES, SMALL_POINTS])
+    for path in paths:
+        points = np.cumsum(rng.standard_normal((SMALL_POINTS, 2)), axis=0)
+        with open(path, "w") as handle:
+            handle.write("%.17g %.17g\n" * SMALL_POINTS % tuple(points.ravel()))
+    log(f"generated {SMALL_FILES} files of {SMALL_POINTS} points in {rel(os.path.dirname(paths[0]))}/")
+
+
+def generate_inputs(groups: set[str]) -> None:
+    os.makedirs(DATA, exist_ok=True)
+    if groups & {"small", "batch"}:
+        write_small_inputs()
+    if "100k" in groups:
+        write_walk("100k", with_tangents=False)
+    if groups & {"1m", "mem1m"}:
+        write_walk("1m", with_tangents=True)
+    if "mem10m" in groups:
+        write_walk("10m", with_tangents=True)
+
+
+# ------------------------------------------------------------------ plotutils
+
+
+def ensure_plotutils(install: bool) -> tuple[str | None, str]:
+    """The path of plotutils' ``spline`` and its version line, or None and why not."""
+    found = shutil.which("spline")
+    if found is None and not install:
+        return None, "plotutils' `spline` is not installed (--no-install: not trying apt)"
+    if found is None:
+        found = _apt_install_plotutils()
+    if found is None:
+        return None, "plotutils' `spline` is not installed and could not be installed with apt"
+    try:
+        version = subprocess.run([found, "--version"], capture_output=True, text=True, timeout=30).stdout
+    except (OSError, subprocess.SubprocessError) as error:
+        return None, f"{found} does not run: {error}"
+    if "plotutils" not in version:
+        # Another program named spline: not the peer we mean.
+        return None, f"{found} is not GNU plotutils' spline (--version: {version.strip()[:60]!r})"
+    return found, version.splitlines()[0].strip()
+
+
+def _apt_install_plotutils() -> str | None:
+    apt = shutil.which("apt-get")
+    if apt is None:
+        log("plotutils: `spline` is missing and apt-get is not available: skipping the plotutils peer")
+        return None
+    prefix: list[str] = []
+    if os.geteuid() != 0:
+        sudo = shutil.which("sudo")
+        if sudo is None:
+            log("plotutils: `spline` is missing, not root and no sudo: skipping the plotutils peer")
+            return None
+        prefix = [sudo, "-n"]
+    env = dict(os.environ, DEBIAN_FRONTEND="noninteractive")
+    for command in ([apt, "update"], [apt, "install", "-y", "plotutils"]):
+        log(f"plotutils: running {' '.join(prefix + command)}")
+        try:
+            done = subprocess.run(prefix + command, env=env, capture_output=True, text=True, timeout=900)
+        except (OSError, subprocess.SubprocessError) as error:
+            log(f"plotutils: {command[1]} failed ({error}): skipping the plotutils peer")
+            return None
+        if done.returncode != 0:
+            last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+            log(f"plotutils: apt-get {command[1]} exited {done.returncode} ({last}): skipping the plotutils peer")
+            return None
+    return shutil.which("spline")
+
+
+# ------------------------------------------------------------------ measuring
+
+
+@dataclass
+class Run:
+    wall: float
+    peak_mb: float
+    code: int
+    stderr: str = ""
+
+
+@dataclass
+class Command:
+    """One program to time: argv (or a bash script), where its output goes."""
+
+    key: str
+    argv: list[str]
+    stdout: str | None = None  # a file for the child's standard output
+    output: str | None = None  # the file (or directory) the command writes
+    expect_rows: int | None = None  # lines in a CSV output, header included
+    clean: list[str] = field(default_factory=list)  # directories emptied before each run
+    runs: list[Run] = field(default_factory=list)
+    failed: Run | None = None
+    checks: list[str] = field(default_factory=list)
+
+    def median_wall(self) -> float | None:
+        return statistics.median(run.wall for run in self.runs) if self.runs else None
+
+    def peak_mb(self) -> float | None:
+        return max(run.peak_mb for run in self.runs) if self.runs else None
+
+
+class Runner:
+    def __init__(self, memory_limit_mb: int | None, timeout: float) -> None:
+        self.memory_limit = memory_limit_mb * MIB if memory_limit_mb else None
+        self.timeout = timeout
+        self.elapsed: dict[str, float] = {}
+
+    def _limit(self) -> None:
+        if self.memory_limit is not None:
+            resource.setrlimit(resource.RLIMIT_AS, (self.memory_limit, self.memory_limit))
+
+    def run_once(self, command: Command) -> Run:
+        for directory in command.clean:
+            shutil.rmtree(directory, ignore_errors=True)
+            os.makedirs(directory)
+        os.makedirs(LOGS, exist_ok=True)
+        error_path = os.path.join(LOGS, command.key + ".stderr")
+        stdout = open(command.stdout, "wb") if command.stdout else subprocess.DEVNULL
+        with open(error_path, "wb") as stderr:
+            started = time.perf_counter()
+            child = subprocess.Popen(
+                command.argv, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
+                preexec_fn=self._limit, start_new_session=True,
+            )
+            timer = threading.Timer(self.timeout, _kill_group, (child.pid,))
+            timer.start()
+            try:
+                _, status, usage = os.wait4(child.pid, 0)
+            except BaseException:
+                _kill_group(child.pid)
+                child.wait()
+                raise
+            finally:
+                timer.cancel()
+            wall = time.perf_counter() - started
+        child.returncode = os.waitstatus_to_exitcode(status)
+        if stdout is not subprocess.DEVNULL:
+            stdout.close()
+        with open(error_path, errors="replace") as handle:
+            lines = [line.strip() for line in handle if line.strip()]
+        message = lines[0] if lines else ""
+        if child.returncode < 0:
+            name = signal.Signals(-child.returncode).name
+            message = f"killed by {name}" + (" (timeout)" if wall >= self.timeout else "") + (
+                f": {message}" if message else "")
+        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message)
+
+    def run_group(self, name: str, commands: list[Command], runs: int) -> None:
+        """``runs`` rounds of every command, the start rotating each round."""
+        started = time.perf_counter()
+        for round_ in range(runs):
+            shift = round_ % len(commands)
+            for command in commands[shift:] + commands[:shift]:
+                if command.failed is not None:
+                    continue  # a failed command is not repeated
+                run = self.run_once(command)
+                status = f"{run.wall:8.3f} s {run.peak_mb:8.1f} MB"
+                if run.code != 0:
+                    command.failed = run
+                    status += f"  FAILED (exit {run.code}): {run.stderr}"
+                else:
+                    command.runs.append(run)
+                    _check(command)
+                log(f"[{name} {round_ + 1}/{runs}] {command.key:<24} {status}")
+                _remove_output(command)
+        self.elapsed[name] = time.perf_counter() - started
+
+
+def _kill_group(pid: int) -> None:
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+def _remove_output(command: Command) -> None:
+    """Big outputs are deleted after each run (the 10M CSV is ~6 GB)."""
+    for path in (command.output, command.stdout):
+        if path and os.path.isfile(path):
+            os.remove(path)
+
+
+def count_lines(path: str) -> int:
+    lines = 0
+    with open(path, "rb") as handle:
+        while block := handle.read(1 << 24):
+            lines += block.count(b"\n")
+    return lines
+
+
+def _check(command: Command) -> None:
+    """Record what the output looks like (once per command)."""
+    if command.checks:
+        return
+    path = command.output or command.stdout
+    if path is None:
+        return
+    if not os.path.exists(path):
+        command.checks.append(f"{command.key}: no output file {rel(path)}")
+        return
+    if os.path.isdir(path):
+        files = os.listdir(path)
+        command.checks.append(f"{command.key}: {len(files)} files in {rel(path)}/")
+        return
+    if path.endswith(".svg"):
+        with open(path, "rb") as handle:
+            handle.seek(max(0, os.path.getsize(path) - 64))
+            ending = handle.read()
+        verdict = "ends with </svg>" if b"</svg>" in ending else "does NOT end with </svg>"
+        size = os.path.getsize(path)
+        shown = f"{size / MIB:.0f} MB" if size >= MIB else f"{size / 1024:.1f} KB"
+        command.checks.append(f"{command.key}: SVG of {shown}, {verdict}")
+        return
+    lines = count_lines(path)
+    note = f"{command.key}: {lines:,} lines"
+    if command.expect_rows is not None:
+        note += " as expected" if lines == command.expect_rows else f" (expected {command.expect_rows:,}: MISMATCH)"
+    command.checks.append(note)
+
+
+
+# ------------------------------------------------------------------ jobs
+
+
+@dataclass
+class Row:
+    job: str
+    cli: Command
+    peer: Command | None = None
+    peer_name: str = ""
+    target: str = "info"  # "ratio<=X", "ratio<X", "mb<=X" or "info"
+    skipped: str = ""  # why the peer is missing
+
+
+def spline_cli() -> str:
+    beside = os.path.join(os.path.dirname(sys.executable), "spline-cli")
+    return beside if os.path.exists(beside) else (shutil.which("spline-cli") or "spline-cli")
+
+
+def cli_command(key: str, source: str, fmt: str, curve: str = "cardinal", points: int | None = None) -> Command:
+    output = os.path.join(OUT, f"{key}.{fmt}")
+    argv = [spline_cli(), "convert", rel(source), "--type", curve, "-n", str(SAMPLES), "-o", rel(output)]
+    expect = None
+    if fmt == "csv" and points is not None:
+        segments = points + 1 if curve == "bspline" else points - 1  # the default ends: clamped
+        expect = SAMPLES * segments + 1 + 1  # samples and the header
+    return Command(key, argv, output=output, expect_rows=expect)
+
+
+def plotutils_command(key: str, spline: str, source: str, points: int) -> Command:
+    intervals = SAMPLES * (points - 1)
+    argv = [spline, "-d", "2", "-a", "-s", "-P", "17", "-n", str(intervals), rel(source)]
+    return Command(key, argv, stdout=os.path.join(OUT, f"{key}.txt"), expect_rows=intervals + 1)
+
+
+def scipy_command(key: str, source: str, points: int) -> Command:
+    output = os.path.join(OUT, f"{key}.csv")
+    argv = [sys.executable, rel(SCIPY_SCRIPT), rel(source), rel(output), "-n", str(SAMPLES)]
+    return Command(key, argv, output=output, expect_rows=SAMPLES * (points - 1) + 2)
+
+
+def curve_jobs(size: str, spline: str | None, why: str, runs: int, runner: Runner, svg: bool) -> list[Row]:
+    points = SIZES[size]
+    label = {"100k": "100k", "1m": "1M"}[size]
+    source = walk_path(size)
+    cli_csv = cli_command(f"cli-{size}-cardinal-csv", source, "csv", points=points)
+    scipy = scipy_command(f"scipy-{size}", source, points)
+    group = [cli_csv, scipy]
+    plotutils = plotutils_command(f"plotutils-{size}", spline, source, points) if spline else None
+    if plotutils:
+        group.insert(1, plotutils)
+    cli_svg = cli_command(f"cli-{size}-cardinal-svg", source, "svg") if svg else None
+    if cli_svg:
+        group.append(cli_svg)
+    runner.run_group(size, group, runs)
+    info = size != "1m"
+    rows = [
+        Row(f"{label} pts → CSV, cardinal, -n 16, full precision", cli_csv, plotutils, "plotutils spline -P 17",
+            "info" if info else "ratio<=0.25", "" if plotutils else why),
+        Row(f"{label} pts → CSV, cardinal, -n 16, full precision", cli_csv, scipy, "scipy script",
+            "info" if info else "ratio<=0.10"),
+    ]
+    if cli_svg:
+        rows.append(Row(f"{label} pts → one SVG polyline", cli_svg, cli_csv, "spline-cli's own CSV", "ratio<=1.2"))
+    return rows
+
+
+def memory_jobs(size: str, runs: int, runner: Runner, done: dict[str, Command]) -> list[Row]:
+    points = SIZES[size]
+    label = {"1m": "1M", "10m": "10M"}[size]
+    commands = {}
+    for curve in MEMORY_TYPES:
+        source = walk_path(size, tangents=curve == "hermite")
+        for fmt in ("csv", "svg"):
+            key = f"cli-{size}-{curve}-{fmt}"
+            commands[(curve, fmt)] = done.get(key) or cli_command(key, source, fmt, curve, points)
+    todo = [command for command in commands.values() if command.key not in done]
+    runner.run_group(f"mem{size}", todo, runs)
+    return [
+        Row(f"memory: {label} pts, {curve} → {fmt.upper()}", command, target=f"mb<={MEMORY_LIMIT_MB}")
+        for (curve, fmt), command in commands.items()
+    ]
+
+
+def small_job(runs: int, runner: Runner) -> list[Row]:
+    output = os.path.join(OUT, "cli-ten-svg.svg")
+    cli = Command("cli-ten-svg", [spline_cli(), "convert", rel(ten_point_path()), "-o", rel(output)], output=output)
+    numpy = Command("python-import-numpy", [sys.executable, "-c", "import numpy"])
+    runner.run_group("small", [cli, numpy], runs)
+    return [Row("10-point CSV → SVG", cli, numpy, 'python -c "import numpy"', "ratio<=1.3")]
+
+
+def batch_job(spline: str | None, why: str, runs: int, runner: Runner) -> list[Row]:
+    paths = [rel(path) for path in small_paths()]
+    cli_dir = os.path.join(OUT, "batch")
+    cli = Command("cli-batch", [spline_cli(), "convert", "--out-dir", rel(cli_dir), *paths], clean=[cli_dir])
+    cli.output = cli_dir
+    group = [cli]
+    loop = None
+    if spline:
+        loop_dir = os.path.join(OUT, "plotutils-batch")
+        # The same work as spline-cli's: 16 samples per segment, full precision.
+        script = (
+            f'for f in {shlex.quote(rel(os.path.dirname(paths[0])))}/*.txt; do '
+            f'{shlex.quote(spline)} -d 2 -a -s -P 17 -n {SAMPLES * (SMALL_POINTS - 1)} "$f" '
+            f'> {shlex.quote(rel(loop_dir))}/"${{f##*/}}"; done'
+        )
+        loop = Command("plotutils-batch-loop", ["bash", "-c", script], clean=[loop_dir])
+        loop.output = loop_dir
+        group.append(loop)
+    runner.run_group("batch", group, runs)
+    return [Row(f"batch: {SMALL_FILES} files of {SMALL_POINTS} pts, one --out-dir call", cli, loop,
+                "bash loop of plotutils spline", "ratio<1", "" if loop else why)]
+
+
+# ------------------------------------------------------------------ the table
+
+
+def _seconds(value: float) -> str:
+    return f"{value:.3f}" if value < 1 else f"{value:.2f}" if value < 100 else f"{value:.0f}"
+
+
+def _cells(command: Command | None) -> tuple[str, str]:
+    if command is None:
+        return "—", "—"
+    if command.failed is not None:
+        run = command.failed
+        return f"FAILED (exit {run.code}): {run.stderr[:120].replace('|', '/')}", f"{run.peak_mb:.0f}"
+    return _seconds(command.median_wall()), f"{command.peak_mb():.0f}"
+
+
+def _target_text(target: str) -> str:
+    if target == "info":
+        return "info"
+    kind, value = target.split("<=") if "<=" in target else target.split("<")
+    op = "≤" if "<=" in target else "<"
+    if kind == "mb":
+        return f"peak {op} {value} MB"
+    if value == "0.10":
+        return "≤ 0.10 (10× faster)"
+    return f"{op} {value}"
+
+
+def verdict(row: Row) -> tuple[str, str]:
+    """(ratio text, met text)."""
+    cli, peer = row.cli, row.peer
+    if row.target.startswith("mb"):
+        if cli.failed is not None:
+            return "—", "NOT MET (failed)"
+        limit = float(row.target.split("<=")[1])
+        return "—", "met" if cli.peak_mb() <= limit else "NOT MET"
+    if cli.failed is not None:
+        return "—", "—" if row.target == "info" else "NOT MET (failed)"
+    if peer is None or peer.failed is not None or not peer.runs:
+        return "—", "n/a (peer skipped)" if peer is None else "n/a (peer failed)"
+    ratio = cli.median_wall() / peer.median_wall()
+    text = f"{ratio:.2f}"
+    if row.target == "info":
+        return text, "—"
+    limit = float(row.target.split("<")[-1].lstrip("="))
+    met = ratio <= limit if "<=" in row.target else ratio < limit
+    return text, "met" if met else "NOT MET"
+
+
+def table(rows: list[Row]) -> str:
+    lines = [
+        "| job | spline-cli s | spline-cli MB | peer | peer s | peer MB | ratio | target | met |",
+        "|---|---:|---:|---|---:|---:|---:|---|---|",
+    ]
+    for row in rows:
+        cli_s, cli_mb = _cells(row.cli)
+        peer_s, peer_mb = _cells(row.peer)
+        peer_name = row.peer_name or "—"
+        if row.skipped:
+            peer_name, peer_s, peer_mb = f"{row.peer_name} (skipped)", "—", "—"
+        ratio, met = verdict(row)
+        lines.append(f"| {row.job} | {cli_s} | {cli_mb} | {peer_name} | {peer_s} | {peer_mb} | {ratio} | "
+                     f"{_target_text(row.target)} | {met} |")
+    return "\n".join(lines)
+
+
+def notes(rows: list[Row], runner: Runner, plotutils_note: str, args: argparse.Namespace) -> list[str]:
+    seen, checks = set(), []
+    for row in rows:
+        for command in (row.cli, row.peer):
+            if command is not None and command.key not in seen:
+                seen.add(command.key)
+                checks.extend(command.checks)
+    result = [
+        f"Runs: {args.runs} per command (the 10M memory jobs: 1; the 10-point job: {args.small_runs}); "
+        "wall = median, MB = the largest peak RSS over the runs (ru_maxrss of the child and of the children "
+        "it waited for, in MiB); ratio = spline-cli's median / the peer's median.",
+        f"plotutils: {plotutils_note}",
+        "Time per group: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in runner.elapsed.items()),
+        "Output checks (lines include a CSV header): " + "; ".join(checks),
+    ]
+    if args.quick:
+        result.append("--quick: the 10M memory jobs were skipped.")
+    return result
+
+
+def machine() -> list[str]:
+    cpu = "unknown"
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    memory = ""
+    try:
+        with open("/proc/meminfo") as handle:
+            total_kb = int(handle.readline().split()[1])
+            memory = f", {total_kb / 1024 / 1024:.1f} GiB RAM"
+    except (OSError, ValueError, IndexError):
+        pass
+    usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    try:
+        version = subprocess.run([spline_cli(), "--version"], capture_output=True, text=True).stdout.strip()
+    except OSError:
+        version = "spline-cli not found"
+    try:
+        commit = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=ROOT, capture_output=True,
+                                text=True).stdout.strip()
+    except OSError:
+        commit = "unknown"
+    return [
+        f"- Machine: `{' '.join(platform.uname())}`",
+        f"- CPU: {cpu}, {os.cpu_count()} cores ({usable} usable){memory}",
+        f"- Python {platform.python_version()}, numpy {np.__version__}; {version}; git {commit}",
+    ]
+
+
+def write_results(text_table: str, note_lines: list[str], command: str) -> None:
+    now = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
+    body = [
+        "# Benchmark results (issue 3)",
+        "",
+        f"- Date: {now}",
+        *machine(),
+        f"- Command: `{command}`",
+        "",
+        text_table,
+        "",
+        *(f"- {line}" for line in note_lines),
+        "",
+    ]
+    with open(RESULTS, "w") as handle:
+        handle.write("\n".join(body))
+    log(f"wrote {rel(RESULTS)}")
+
+
+# ------------------------------------------------------------------ main
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="skip the 10M-point memory jobs")
+    parser.add_argument("--runs", type=int, default=3, help="runs per command (default 3)")
+    parser.add_argument("--small-runs", type=int, default=15, help="runs of the 10-point job (default 15)")
+    parser.add_argument("--only", default=",".join(GROUPS), help=f"comma-separated groups: {','.join(GROUPS)}")
+    parser.add_argument("--write-results", action="store_true", help=f"write the table to {rel(RESULTS)}")
+    parser.add_argument("--no-install", action="store_true", help="do not apt-get install plotutils")
+    parser.add_argument("--memory-limit-mb", type=int, default=None,
+                        help="address-space limit of every child, so that a runaway run fails instead of taking "
+                             "the shared machine down (default: half the RAM; 0: none)")
+    parser.add_argument("--timeout", type=float, default=3600, help="seconds before a run is killed (default 3600)")
+    args = parser.parse_args(argv)
+    args.groups = {name.strip() for name in args.only.split(",") if name.strip()}
+    unknown = args.groups - set(GROUPS)
+    if unknown:
+        parser.error(f"unknown group(s) {', '.join(sorted(unknown))}; choose from {', '.join(GROUPS)}")
+    if args.quick:
+        args.groups.discard("mem10m")
+    if args.runs < 1 or args.small_runs < 1:
+        parser.error("--runs and --small-runs must be at least 1")
+    if args.memory_limit_mb is None:
+        args.memory_limit_mb = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // MIB // 2
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    command = " ".join([rel(sys.executable), rel(os.path.abspath(sys.argv[0])), *map(shlex.quote, sys.argv[1:])])
+    started = time.perf_counter()
+    generate_inputs(args.groups)
+    os.makedirs(OUT, exist_ok=True)
+    spline, plotutils_note = None, "not needed by the chosen groups"
+    if args.groups & {"batch", "100k", "1m"}:
+        spline, plotutils_note = ensure_plotutils(install=not args.no_install)
+        if spline is None:
+            log(f"plotutils: {plotutils_note}: its columns show 'skipped'")
+        else:
+            plotutils_note = f"{plotutils_note} ({spline}); flags -d 2 -a -s -P 17 -n 16*(n-1)"
+    why = "" if spline else plotutils_note
+    runner = Runner(args.memory_limit_mb or None, args.timeout)
+    rows: list[Row] = []
+    if "small" in args.groups:
+        rows += small_job(args.small_runs, runner)
+    if "batch" in args.groups:
+        rows += batch_job(spline, why, args.runs, runner)
+    if "100k" in args.groups:
+        rows += curve_jobs("100k", spline, why, args.runs, runner, svg=False)
+    done: dict[str, Command] = {}
+    if "1m" in args.groups:
+        one = curve_jobs("1m", spline, why, args.runs, runner, svg=True)
+        rows += one
+        done = {row.cli.key: row.cli for row in one}
+    if "mem1m" in args.groups:
+        rows += memory_jobs("1m", args.runs, runner, done)
+    if "mem10m" in args.groups:
+        rows += memory_jobs("10m", 1, runner, {})
+    text = table(rows)
+    note_lines = notes(rows, runner, plotutils_note, args)
+    print(text)
+    print()
+    for line in note_lines:
+        print(f"- {line}")
+    log(f"total {time.perf_counter() - started:.0f} s")
+    if args.write_results:
+        write_results(text, note_lines, command)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

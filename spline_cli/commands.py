@@ -1,0 +1,135 @@
+"""The ``diff`` and ``info`` commands (issue 5): parse options, call
+spline_cli.diffing / spline_cli.inspect, map errors to exit codes.
+
+They are registered on the ``cli`` group at the bottom of spline_cli.cli,
+which this module takes the shared option declarations from: import the
+commands through ``spline_cli.cli``.  numpy and the library modules are
+imported inside the commands so that ``spline-cli --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import sys
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import click
+
+from .cli import EXIT_DATA, EXIT_INTERNAL, FiniteFloat, _fail, _warn, curve_options, explicit_settings
+
+EXIT_DIFFERENT = 1
+
+
+@contextmanager
+def _exit_codes(debug: bool) -> Iterator[None]:
+    """Bad data is exit 1 with one line on stderr; a bug is exit 3 (SPEC 7)."""
+    from .errors import DataError
+
+    try:
+        yield
+    except DataError as error:
+        _fail(str(error), EXIT_DATA)
+    except KeyboardInterrupt:
+        click.echo("spline-cli: interrupted", err=True)
+        sys.exit(130)
+    except MemoryError:
+        _fail("out of memory: the input is too large", EXIT_DATA)
+    except (click.exceptions.Exit, click.ClickException, SystemExit):
+        raise
+    except Exception as error:  # an unforeseen failure is a bug, never a traceback
+        if debug:
+            traceback.print_exc()
+        click.echo(
+            f"spline-cli: internal error: {type(error).__name__}: {error}"
+            " (please report it; --debug shows the traceback)",
+            err=True,
+        )
+        sys.exit(EXIT_INTERNAL)
+
+
+@click.command()
+@click.argument("expected", type=click.Path(dir_okay=True, allow_dash=True))
+@click.argument("actual", type=click.Path(dir_okay=True, allow_dash=True))
+@click.option("--rtol", type=FiniteFloat(0.0), default=0.0, show_default=True,
+              help="Relative tolerance: a value agrees if |actual - expected| <= atol + rtol * |expected|.")
+@click.option("--atol", type=FiniteFloat(0.0), default=0.0, show_default=True,
+              help="Absolute tolerance (with both 0, values must be exactly equal).")
+@click.option("--format", "fmt", type=click.Choice(("csv", "json", "svg")),
+              help="Format of both files (default: from the extensions, else sniffed).")
+@click.option("--max-listed", type=click.IntRange(min=0), default=10, show_default=True,
+              help="List at most this many differing values (all are counted).")
+@click.option("-q", "--quiet", is_flag=True, help="Print nothing on a difference: the exit status says it.")
+@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
+    """Compare two outputs of spline-cli numerically: CSV with CSV, JSON with
+    JSON, SVG with SVG (the curves' polyline points).
+
+    Exit status 0 when every value agrees within the tolerance, 1 when the
+    files differ (values, curve counts, ids, columns or row counts) or one
+    cannot be read, 2 for bad usage.  A difference is reported with its
+    curve, row, column and both values, then the largest deviation.
+
+    \b
+    Example (a golden check in CI):
+      spline-cli convert pts.csv -o out.csv
+      spline-cli diff golden/pts.csv out.csv --rtol 1e-12
+    """
+    if expected == "-" and actual == "-":
+        raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
+    with _exit_codes(debug):
+        from .diffing import FormatMismatch, diff_files, report_lines
+
+        try:
+            left, right, comparison = diff_files(expected, actual, rtol, atol, fmt, listed=max_listed)
+        except FormatMismatch as error:
+            raise click.UsageError(str(error)) from None
+        if comparison.equal:
+            return
+        if not quiet:
+            click.echo("\n".join(report_lines(comparison, left.name, right.name)))
+        sys.exit(EXIT_DIFFERENT)
+
+
+@click.command()
+@click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
+@curve_options
+@click.option("--json", "as_json", is_flag=True, help="Write the report as JSON (for machines).")
+@click.option("--tolerance", type=FiniteFloat(0.0), default=1e-9, show_default=True,
+              help="Relative tolerance of the continuity and convex hull verdicts.")
+@click.option("--max-samples", type=click.IntRange(min=1), default=100_000_000, show_default=True,
+              help="Refuse a B-spline whose convex hull check would take more samples than this.")
+@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
+@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+@click.pass_context
+def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format, as_json,
+         tolerance, max_samples, quiet, debug) -> None:
+    """Report what each curve in INPUT files (or stdin) really is: type, end
+    policy, control points, segments, bounding box, arc length, the
+    continuity measured at every joint, and for a B-spline whether every
+    sample lies in the control points' convex hull.
+
+    \b
+    Continuity at a joint is the highest k (up to 2) for which the curve is
+    C^k there, with derivatives taken with respect to the global parameter t;
+    where it is not C1, G1 says whether the tangent directions still agree.
+    The curve options are convert's (see spline-cli convert --help).
+    """
+    with _exit_codes(debug):
+        import json
+
+        from .inspect import format_text, inspect_curves, to_dict
+        from .pipeline import ConvertOptions, read_all
+
+        options = ConvertOptions(
+            settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
+            explicit=explicit_settings(ctx),
+            max_samples=max_samples,
+        )
+        curves = read_all(list(inputs) or ["-"], input_format, options, _warn(quiet))
+        reports = inspect_curves(curves, options, tolerance)
+        if as_json:
+            document = {"curves": [to_dict(report) for report in reports]}
+            click.echo(json.dumps(document, indent=2, ensure_ascii=False, allow_nan=False))
+        else:
+            click.echo("\n".join(format_text(report) for report in reports), nl=False)

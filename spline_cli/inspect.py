@@ -1,0 +1,683 @@
+"""What a curve really is (issue 5: ``spline-cli info``).
+
+Everything is measured on the built curve's polynomial pieces through the
+common interface of ``spline_cli.model`` (``evaluate(segment, u,
+derivative)``, ``breaks``, ``end_point``), so one implementation serves every
+curve type:
+
+- continuity at every joint (the lecture's "Continuity/Smoothness"): the
+  highest k <= 2 for which the curve is C^k there, with derivatives taken
+  with respect to the global parameter t (``breaks``; P'(t) = P'(u) / h_k
+  on a segment of parameter length h_k), and whether it is G1 (G0 and first
+  derivatives pointing the same way) -- a C1 joint whose derivative vanishes
+  is not G1;
+- the bounding box of the curve itself (extremes where a coordinate's
+  derivative vanishes, not of the samples);
+- the arc length, the integral of |P'(u)| over every segment by adaptive
+  composite Gauss-Legendre quadrature, each subinterval refined until
+  halving it changes its value by less than its share of the requested
+  relative accuracy;
+- for a B-spline, whether every sample lies in the convex hull of the
+  control points (the lecture's convex hull containment).
+
+Comparisons use a tolerance relative to the curve's size (the diagonal of
+its bounding box, for derivatives per unit of the parameter), plus a few
+units in the last place of the coordinates' magnitude.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import DataError
+from .model import BarycentricPolynomial, ControlCurve, PiecewiseCubic
+
+Piecewise = PiecewiseCubic | BarycentricPolynomial
+
+#: Relative tolerance of the continuity and convex hull verdicts.
+DEFAULT_TOLERANCE = 1e-9
+#: Relative accuracy the arc length is refined to (the issue asks for 1e-9).
+ARC_LENGTH_RTOL = 1e-13
+#: Gauss-Legendre points per subinterval, and limits of the refinement.
+GAUSS_POINTS = 10
+MAX_REFINEMENTS = 48
+MAX_INTERVALS = 1 << 22
+#: Highest derivative order the continuity check measures (the lecture's C2).
+MAX_ORDER = 2
+#: Units in the last place allowed on top of the relative tolerance.
+ULPS = 64
+_EPS = float(np.finfo(float).eps)
+
+
+# ---------------------------------------------------------------- helpers
+
+
+def _norms(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms of rows (n, dims), without overflow for huge values."""
+    scale = np.max(np.abs(vectors), axis=-1) if vectors.shape[-1] else np.zeros(vectors.shape[:-1])
+    safe = np.where(scale == 0.0, 1.0, scale)
+    return scale * np.sqrt(np.sum((vectors / safe[..., None]) ** 2, axis=-1))
+
+
+def parameter_steps(curve: Piecewise) -> np.ndarray:
+    """h_k = breaks[k+1] - breaks[k]: (segments,)."""
+    return np.diff(np.asarray(curve.breaks, dtype=float))
+
+
+def _end_point(curve: Piecewise) -> np.ndarray:
+    end = getattr(curve, "end_point", None)
+    if end is None:
+        last = np.array([curve.segment_count - 1])
+        return curve.evaluate(last, np.array([1.0]))[0]
+    return np.asarray(end, dtype=float)
+
+
+@dataclass
+class Scale:
+    """Sizes the tolerances are relative to.
+
+    size: diagonal of the bounding box of the curve and its control points;
+    magnitude: largest absolute coordinate (for rounding of huge offsets);
+    speed, acceleration: typical |P'(t)| and |P''(t)| of a curve of that size
+    spread evenly over its parameter range.
+    """
+
+    size: float
+    magnitude: float
+    speed: float
+    acceleration: float
+
+    @classmethod
+    def of(cls, curve: Piecewise, low: np.ndarray, high: np.ndarray, control: np.ndarray) -> Scale:
+        low = np.minimum(low, control.min(axis=0))
+        high = np.maximum(high, control.max(axis=0))
+        size = float(_norms((high - low)[None, :])[0])
+        magnitude = float(max(np.max(np.abs(low)), np.max(np.abs(high))))
+        if size == 0.0:
+            size = magnitude if magnitude > 0.0 else 1.0
+        segments = curve.segment_count
+        span = float(np.sum(parameter_steps(curve)))
+        if not span > 0.0:
+            span = float(segments)
+        speed = size / span
+        return cls(size, magnitude, speed, speed * segments / span)
+
+    def position_tolerance(self, tolerance: float) -> float:
+        return tolerance * self.size + ULPS * _EPS * self.magnitude
+
+
+# ---------------------------------------------------------------- continuity
+
+
+@dataclass
+class Joint:
+    """The continuity where segment ``left`` ends and segment ``right`` starts.
+
+    index: j for the joint at t = breaks[j] (the closing joint of a closed
+    curve is j = segments, between the last segment and the first);
+    order: the highest k <= MAX_ORDER with C^k there, -1 if not even C0;
+    g1: G0 and first derivatives pointing the same way (both non-zero);
+    jumps: |P_right^(k)(t) - P_left^(k)(t)| for k = 0, 1, 2 (w.r.t. t);
+    tolerances: the jump each order was allowed.
+    degenerate: a neighbouring segment has zero parameter length (two
+    coincident points); its derivatives are then taken with respect to u.
+    """
+
+    index: int
+    left: int
+    right: int
+    t: float
+    point: np.ndarray
+    order: int
+    g1: bool
+    jumps: tuple[float, float, float]
+    tolerances: tuple[float, float, float]
+    closing: bool = False
+    degenerate: bool = False
+
+    @property
+    def verdict(self) -> str:
+        """``C2``, ``C1``, ``C0``, ``C0 G1`` (G1 where not C1), ``C1, not G1`` or
+        ``discontinuous``."""
+        if self.order < 0:
+            return "discontinuous"
+        text = f"C{self.order}"
+        if self.order == 0 and self.g1:
+            text += " G1"
+        elif self.order >= 1 and not self.g1:
+            text += ", not G1 (zero tangent)"
+        return text
+
+
+def joint_continuity(curve: Piecewise, scale: Scale, tolerance: float = DEFAULT_TOLERANCE) -> list[Joint]:
+    """Measure every joint of the curve (interior ones, and the closing one)."""
+    segments = curve.segment_count
+    left = np.arange(segments - 1)
+    right = left + 1
+    if curve.closed and segments >= 1:
+        left = np.append(left, segments - 1)
+        right = np.append(right, 0)
+    if left.size == 0:
+        return []
+    steps = parameter_steps(curve)
+    degenerate = (steps[left] == 0.0) | (steps[right] == 0.0)
+    h_left = np.where(steps[left] == 0.0, 1.0, steps[left])[:, None]
+    h_right = np.where(steps[right] == 0.0, 1.0, steps[right])[:, None]
+    ones, zeros = np.ones(left.size), np.zeros(left.size)
+    with np.errstate(all="ignore"):
+        ends = [curve.evaluate(left, ones, k) / h_left**k for k in range(MAX_ORDER + 1)]
+        starts = [curve.evaluate(right, zeros, k) / h_right**k for k in range(MAX_ORDER + 1)]
+    jumps = [_norms(starts[k] - ends[k]) for k in range(MAX_ORDER + 1)]
+    floors = (scale.position_tolerance(tolerance), tolerance * scale.speed, tolerance * scale.acceleration)
+    tolerances = [np.full(left.size, floors[0])]
+    for k in (1, 2):
+        largest = np.maximum(_norms(ends[k]), _norms(starts[k]))
+        tolerances.append(np.maximum(tolerance * largest, floors[k]))
+    order = np.full(left.size, MAX_ORDER)
+    for k in range(MAX_ORDER, -1, -1):
+        order = np.where(jumps[k] > tolerances[k], k - 1, order)
+    g1 = _same_direction(ends[1], starts[1], tolerances[1]) & (jumps[0] <= tolerances[0])
+    breaks = np.asarray(curve.breaks, dtype=float)
+    joints = []
+    for i in range(left.size):
+        closing = bool(right[i] == 0)
+        index = int(segments if closing else right[i])
+        joints.append(
+            Joint(
+                index=index,
+                left=int(left[i]),
+                right=int(right[i]),
+                t=float(breaks[index]),
+                point=starts[0][i],
+                order=int(order[i]),
+                g1=bool(g1[i]),
+                jumps=tuple(float(jumps[k][i]) for k in range(3)),
+                tolerances=tuple(float(tolerances[k][i]) for k in range(3)),
+                closing=closing,
+                degenerate=bool(degenerate[i]),
+            )
+        )
+    return joints
+
+
+def _same_direction(first: np.ndarray, second: np.ndarray, tolerance: np.ndarray) -> np.ndarray:
+    """Both vectors non-zero (above tolerance) and parallel, same sense: the
+    smaller one's component across the other's direction is within tolerance."""
+    n1, n2 = _norms(first), _norms(second)
+    nonzero = (n1 > tolerance) & (n2 > tolerance)
+    with np.errstate(all="ignore"):
+        e1 = first / np.where(n1 == 0.0, 1.0, n1)[:, None]
+        e2 = second / np.where(n2 == 0.0, 1.0, n2)[:, None]
+        across = np.minimum(n1, n2) * _norms(e1 - e2)
+        same_sense = np.sum(e1 * e2, axis=1) > 0.0
+    return nonzero & same_sense & (across <= tolerance)
+
+
+# ---------------------------------------------------------------- bounding box
+
+
+def bounding_box(curve: Piecewise) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest coordinates of the curve: (dims,), (dims,).
+
+    Candidates are the segment ends and, per coordinate, the parameters where
+    its derivative vanishes: roots of 3a u^2 + 2b u + c for cubic pieces;
+    sign changes of p'(t) refined by bisection for the direct approach.
+    """
+    segments = curve.segment_count
+    if isinstance(curve, PiecewiseCubic):
+        segment, u = _cubic_critical_points(curve.coeffs)
+    else:
+        segment, u = _critical_points_by_bisection(curve)
+    segment = np.concatenate([np.arange(segments), segment]).astype(int)
+    u = np.concatenate([np.zeros(segments), u])
+    with np.errstate(all="ignore"):
+        values = np.concatenate([curve.evaluate(segment, u), _end_point(curve)[None, :]])
+    return values.min(axis=0), values.max(axis=0)
+
+
+def _cubic_critical_points(coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(segment, u) where some coordinate of a cubic piece has P'(u) = 0, 0 < u < 1."""
+    a, b, c = 3.0 * coeffs[:, 0], 2.0 * coeffs[:, 1], coeffs[:, 2]  # (S, D) each
+    with np.errstate(all="ignore"):
+        root_term = np.sqrt(b * b - 4.0 * a * c)
+        # The stable pair of roots: q = -(b + sign(b) sqrt(disc)) / 2, q / a, c / q.
+        q = -0.5 * (b + np.where(b < 0.0, -root_term, root_term))
+        first = np.where(a != 0.0, q / a, np.where(b != 0.0, -c / b, np.nan))
+        second = np.where(q != 0.0, c / q, np.nan)
+    roots = np.stack([first, second], axis=-1)  # (S, D, 2)
+    valid = np.isfinite(roots) & (roots > 0.0) & (roots < 1.0)
+    segment = np.broadcast_to(np.arange(coeffs.shape[0])[:, None, None], roots.shape)
+    return segment[valid], roots[valid]
+
+
+def _critical_points_by_bisection(curve: Piecewise, per_segment: int = 32, steps: int = 60):
+    """(segment, u) of sign changes of each coordinate's derivative on a grid."""
+    segments = curve.segment_count
+    grid_segment = np.repeat(np.arange(segments), per_segment + 1)
+    grid_u = np.tile(np.linspace(0.0, 1.0, per_segment + 1), segments)
+    slope = curve.evaluate(grid_segment, grid_u, 1)  # (G, D)
+    change = np.sign(slope[:-1]) * np.sign(slope[1:]) < 0.0
+    change &= (grid_segment[:-1] == grid_segment[1:])[:, None]
+    rows, dims = np.nonzero(change)
+    if rows.size == 0:
+        return np.zeros(0, dtype=int), np.zeros(0)
+    segment = grid_segment[rows]
+    low, high = grid_u[rows], grid_u[rows + 1]
+    low_sign = np.sign(slope[rows, dims])
+    for _ in range(steps):
+        middle = 0.5 * (low + high)
+        value = curve.evaluate(segment, middle, 1)[np.arange(rows.size), dims]
+        same = np.sign(value) == low_sign
+        low, high = np.where(same, middle, low), np.where(same, high, middle)
+    return segment, 0.5 * (low + high)
+
+
+# ---------------------------------------------------------------- arc length
+
+
+@dataclass
+class ArcLength:
+    """total: the curve's length; segments: (segments,) each piece's length;
+    error: the estimated error bound (sum of the accepted refinement
+    differences, a pessimistic bound for the refined values);
+    intervals: how many Gauss-Legendre subintervals were used."""
+
+    total: float
+    segments: np.ndarray
+    error: float
+    intervals: int
+
+
+def arc_length(curve: Piecewise, rtol: float = ARC_LENGTH_RTOL) -> ArcLength:
+    """Integral of |P'(u)| du over every segment (independent of the
+    parametrization), by adaptive composite Gauss-Legendre quadrature.
+
+    Each subinterval's GAUSS_POINTS-point rule is compared with the sum of
+    the rule on its two halves; the subinterval is accepted when they differ
+    by at most rtol * (length estimate) * (its share of the parameter
+    range), otherwise both halves are refined further.  A kink of |P'|
+    (where P' vanishes, at a cusp) only makes the refinement go deeper there.
+    """
+    nodes, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
+    nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights
+    segments = curve.segment_count
+    lengths = np.zeros(segments)
+    error = 0.0
+
+    def rule(segment: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+        width = high - low
+        u = low[:, None] + width[:, None] * nodes[None, :]
+        with np.errstate(all="ignore"):
+            velocity = curve.evaluate(np.repeat(segment, GAUSS_POINTS), u.ravel(), 1)
+        speed = _norms(velocity).reshape(u.shape)
+        return width * (speed @ weights)
+
+    segment = np.arange(segments)
+    low, high = np.zeros(segments), np.ones(segments)
+    coarse = rule(segment, low, high)
+    estimate = math.fsum(coarse)
+    used = segments
+    for refinement in range(MAX_REFINEMENTS + 1):
+        middle = 0.5 * (low + high)
+        left, right = rule(segment, low, middle), rule(segment, middle, high)
+        fine = left + right
+        difference = np.abs(fine - coarse)
+        estimate = math.fsum(lengths) + math.fsum(fine)
+        allowed = rtol * estimate * (high - low) / segments
+        last = refinement == MAX_REFINEMENTS or 2 * segment.size > MAX_INTERVALS
+        done = (difference <= allowed) | last | ~np.isfinite(fine)
+        np.add.at(lengths, segment[done], fine[done])
+        error += math.fsum(difference[done])
+        keep = ~done
+        if not keep.any():
+            break
+        segment = np.repeat(segment[keep], 2)
+        low = np.stack([low[keep], middle[keep]], axis=1).ravel()
+        high = np.stack([middle[keep], high[keep]], axis=1).ravel()
+        coarse = np.stack([left[keep], right[keep]], axis=1).ravel()
+        used += segment.size
+    return ArcLength(math.fsum(lengths), lengths, error, used)
+
+
+# ---------------------------------------------------------------- convex hull
+
+
+def inside_convex_hull(samples: np.ndarray, control: np.ndarray, tolerance: float) -> bool:
+    """Whether every sample lies in the convex hull of the control points,
+    allowing a distance of ``tolerance`` (absolute).
+
+    2-D: the hull by Andrew's monotone chain, then every sample against every
+    edge.  Higher dimensions: a point is in the hull if and only if it is a
+    weighted average of the points with non-negative weights (the lecture's
+    argument), found by non-negative least squares per sample.
+    """
+    samples = np.asarray(samples, dtype=float)
+    control = np.unique(np.asarray(control, dtype=float), axis=0)
+    if control.shape[1] == 2:
+        return _inside_hull_2d(samples, control, tolerance)
+    return _inside_hull_nnls(samples, control, tolerance)
+
+
+def convex_hull_2d(points: np.ndarray) -> np.ndarray:
+    """Vertices of the convex hull, counter-clockwise (Andrew's monotone chain)."""
+    order = np.lexsort((points[:, 1], points[:, 0]))
+    ordered = [tuple(point) for point in points[order]]
+    if len(ordered) <= 2:
+        return np.array(ordered)
+
+    def cross(o, a, b) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    def chain(sequence):
+        hull: list = []
+        for point in sequence:
+            while len(hull) >= 2 and cross(hull[-2], hull[-1], point) <= 0.0:
+                hull.pop()
+            hull.append(point)
+        return hull
+
+    lower, upper = chain(ordered), chain(reversed(ordered))
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _inside_hull_2d(samples: np.ndarray, control: np.ndarray, tolerance: float) -> bool:
+    hull = convex_hull_2d(control)
+    if len(hull) == 1:
+        return bool(np.all(_norms(samples - hull[0]) <= tolerance))
+    if len(hull) == 2:  # all points on one line: distance to the segment
+        start, direction = hull[0], hull[1] - hull[0]
+        along = np.clip(((samples - start) @ direction) / (direction @ direction), 0.0, 1.0)
+        return bool(np.all(_norms(samples - (start + along[:, None] * direction)) <= tolerance))
+    edges = np.roll(hull, -1, axis=0) - hull
+    lengths = _norms(edges)
+    block = max(1, 4_000_000 // len(hull))
+    for first in range(0, samples.shape[0], block):
+        chunk = samples[first : first + block]
+        offset = chunk[:, None, :] - hull[None, :, :]  # (M, E, 2)
+        # signed distance to each edge's line, positive inside (counter-clockwise hull)
+        inside = (edges[None, :, 0] * offset[..., 1] - edges[None, :, 1] * offset[..., 0]) / lengths
+        if np.any(inside < -tolerance):
+            return False
+    return True
+
+
+def _inside_hull_nnls(samples: np.ndarray, control: np.ndarray, tolerance: float) -> bool:
+    """min |[P; s 1] w - [x; s]| over w >= 0 is 0 exactly when x is in the hull;
+    s (the points' spread) makes the weight-sum row commensurate."""
+    spread = float(np.max(np.ptp(control, axis=0))) or 1.0
+    matrix = np.vstack([control.T, np.full(control.shape[0], spread)])
+    passive: np.ndarray | None = None
+    for sample in samples:
+        target = np.append(sample, spread)
+        residual, passive = _nnls(matrix, target, passive)
+        if residual > tolerance:
+            return False
+    return True
+
+
+def _nnls(matrix: np.ndarray, target: np.ndarray, start: np.ndarray | None) -> tuple[float, np.ndarray]:
+    """Lawson-Hanson non-negative least squares: (residual norm, passive set).
+
+    ``start``: a passive set to try first (the previous sample's: consecutive
+    samples usually lie in the same few points' hull).
+    """
+    columns = matrix.shape[1]
+    limit = 10.0 * _EPS * float(np.abs(matrix).sum(axis=0).max()) * max(matrix.shape)
+    weights = np.zeros(columns)
+    passive = np.zeros(columns, dtype=bool)
+    if start is not None and start.any():
+        trial = np.zeros(columns)
+        trial[start] = np.linalg.lstsq(matrix[:, start], target, rcond=None)[0]
+        if np.all(trial[start] > 0.0):
+            weights, passive = trial, start.copy()
+    for _ in range(3 * columns):
+        gradient = matrix.T @ (target - matrix @ weights)
+        candidates = ~passive & (gradient > limit)
+        if not candidates.any():
+            break
+        passive[np.argmax(np.where(candidates, gradient, -np.inf))] = True
+        while True:
+            trial = np.zeros(columns)
+            trial[passive] = np.linalg.lstsq(matrix[:, passive], target, rcond=None)[0]
+            if np.all(trial[passive] > 0.0):
+                weights = trial
+                break
+            blocking = passive & (trial <= 0.0)
+            step = np.min(weights[blocking] / (weights[blocking] - trial[blocking]))
+            weights = weights + step * (trial - weights)
+            passive &= weights > limit
+            weights[~passive] = 0.0
+    return float(_norms((matrix @ weights - target)[None, :])[0]), passive
+
+
+# ---------------------------------------------------------------- the report
+
+
+@dataclass
+class CurveInfo:
+    """Everything ``spline-cli info`` says about one curve."""
+
+    label: Any
+    source: str
+    curve_type: str
+    ends: str
+    tension: float
+    alpha: float
+    control_points: int
+    segments: int
+    samples_per_segment: int
+    dims: int
+    closed: bool
+    low: np.ndarray
+    high: np.ndarray
+    length: ArcLength
+    joints: list[Joint] = field(default_factory=list)
+    inside_hull: bool | None = None
+    tolerance: float = DEFAULT_TOLERANCE
+
+    @property
+    def sample_count(self) -> int:
+        return self.segments * self.samples_per_segment + 1
+
+    @property
+    def lowest_order(self) -> int | None:
+        return min((joint.order for joint in self.joints), default=None)
+
+
+def inspect_curve(
+    control: ControlCurve,
+    curve: Piecewise,
+    curve_type: str,
+    ends: str,
+    tension: float = 0.0,
+    alpha: float = 0.5,
+    samples_per_segment: int = 16,
+    label: Any = None,
+    tolerance: float = DEFAULT_TOLERANCE,
+) -> CurveInfo:
+    """Measure a built curve (``curve``, from ``curves.build``) of ``control``."""
+    from .sampling import sample
+
+    points = np.asarray(control.points, dtype=float)
+    low, high = bounding_box(curve)
+    scale = Scale.of(curve, low, high, points)
+    inside = None
+    if curve_type == "bspline":
+        inside = inside_convex_hull(sample(curve, samples_per_segment), points, scale.position_tolerance(tolerance))
+    return CurveInfo(
+        label=label if label is not None else control.curve_id,
+        source=control.source,
+        curve_type=curve_type,
+        ends=ends,
+        tension=tension,
+        alpha=alpha,
+        control_points=points.shape[0],
+        segments=curve.segment_count,
+        samples_per_segment=samples_per_segment,
+        dims=curve.dims,
+        closed=curve.closed,
+        low=low,
+        high=high,
+        length=arc_length(curve),
+        joints=joint_continuity(curve, scale, tolerance),
+        inside_hull=inside,
+        tolerance=tolerance,
+    )
+
+
+def inspect_curves(curves: list[ControlCurve], options: Any, tolerance: float = DEFAULT_TOLERANCE,
+                   max_samples: int | None = None) -> list[CurveInfo]:
+    """Build and measure every curve with convert's option precedence
+    (``options``: a pipeline.ConvertOptions); errors name file, line and curve."""
+    from .curves import build
+    from .pipeline import resolve
+
+    several = len(curves) > 1
+    infos = []
+    for index, control in enumerate(curves):
+        label = control.curve_id if control.curve_id is not None else index
+        try:
+            spec, samples = resolve(control, options)
+            curve = build(control, spec)
+            limit = max_samples if max_samples is not None else getattr(options, "max_samples", None)
+            total = curve.segment_count * samples + 1
+            if spec.curve_type == "bspline" and limit is not None and total > limit:
+                raise DataError(f"{total:,} samples to check against the convex hull; raise --max-samples")
+            info = inspect_curve(control, curve, spec.curve_type, spec.ends, spec.tension, spec.alpha,
+                                 samples, label, tolerance)
+        except DataError as error:
+            if several:
+                error.message = f"curve {label!r}: {error.message}"
+            raise error.located(control.source, control.line) from None
+        infos.append(info)
+    return infos
+
+
+def _number(value: float) -> float | None:
+    value = float(value)
+    return value if math.isfinite(value) else None
+
+
+def to_dict(info: CurveInfo) -> dict[str, Any]:
+    """The JSON form of one curve's report (see ``spline-cli info --json``)."""
+    result: dict[str, Any] = {
+        "source": info.source,
+        "id": info.label,
+        "type": info.curve_type,
+        "ends": info.ends,
+    }
+    if info.curve_type == "cardinal":
+        result["tension"] = info.tension
+    if info.curve_type == "catmull-rom":
+        result["alpha"] = info.alpha
+    result.update(
+        {
+            "closed": info.closed,
+            "dims": info.dims,
+            "control_points": info.control_points,
+            "segments": info.segments,
+            "samples_per_segment": info.samples_per_segment,
+            "samples": info.sample_count,
+            "bounding_box": {"min": [_number(v) for v in info.low], "max": [_number(v) for v in info.high]},
+            "arc_length": _number(info.length.total),
+            "arc_length_error": _number(info.length.error),
+            "tolerance": info.tolerance,
+            "continuity": {
+                "lowest": info.lowest_order,
+                "g1_everywhere": all(joint.g1 for joint in info.joints),
+                "joints": [_joint_dict(joint) for joint in info.joints],
+            },
+            "inside_convex_hull": info.inside_hull,
+        }
+    )
+    return result
+
+
+def _joint_dict(joint: Joint) -> dict[str, Any]:
+    return {
+        "joint": joint.index,
+        "segments": [joint.left, joint.right],
+        "t": joint.t,
+        "point": [_number(v) for v in joint.point],
+        "order": joint.order,
+        "continuity": f"C{joint.order}" if joint.order >= 0 else None,
+        "g1": joint.g1,
+        "closing": joint.closing,
+        "degenerate": joint.degenerate,
+        "jumps": {name: _number(value) for name, value in zip(("position", "first", "second"), joint.jumps,
+                                                               strict=True)},
+        "tolerances": {name: _number(value) for name, value in zip(("position", "first", "second"),
+                                                                    joint.tolerances, strict=True)},
+    }
+
+
+def _g(value: float) -> str:
+    return f"{value:.12g}"
+
+
+def _joint_groups(joints: list[Joint]) -> list[list[Joint]]:
+    """Consecutive joints with the same verdict."""
+    groups: list[list[Joint]] = []
+    for joint in joints:
+        if groups and groups[-1][-1].verdict == joint.verdict and not joint.closing:
+            groups[-1].append(joint)
+        else:
+            groups.append([joint])
+    return groups
+
+
+def _jump_note(joints: list[Joint]) -> str:
+    """For C0 and C1 joints: the largest jump of the first discontinuous derivative."""
+    order = joints[0].order
+    if order < 0 or order >= MAX_ORDER:
+        return ""
+    largest = max(joint.jumps[order + 1] for joint in joints)
+    name = ("first", "second")[order]
+    return f"; {name} derivative jumps by up to {largest:.3g}"
+
+
+def format_text(info: CurveInfo) -> str:
+    """The human-readable report of one curve."""
+    from .readers import coordinate_names
+
+    kind = info.curve_type
+    if kind == "cardinal":
+        kind += f" (tension {info.tension:g})"
+    elif kind == "catmull-rom":
+        kind += f" (alpha {info.alpha:g})"
+    axes = coordinate_names(info.dims)
+    box = ", ".join(f"{axis} {_g(low)} .. {_g(high)}" for axis, low, high in zip(axes, info.low, info.high,
+                                                                                  strict=True))
+    lines = [
+        f"{info.source}: curve {info.label}",
+        f"  type            {kind}",
+        f"  ends            {info.ends}{' (closed loop)' if info.closed else ''}",
+        f"  control points  {info.control_points}",
+        f"  segments        {info.segments}"
+        f" ({info.sample_count} samples at {info.samples_per_segment} per segment)",
+        f"  bounding box    {box}",
+        f"  arc length      {info.length.total:.15g} (estimated error {info.length.error:.1e})",
+    ]
+    if not info.joints:
+        lines.append("  continuity      no joints (a single segment)")
+    else:
+        lowest = info.lowest_order
+        summary = "discontinuous somewhere" if lowest < 0 else f"C{lowest} at every joint"
+        summary += f" ({len(info.joints)} joint{'s' if len(info.joints) > 1 else ''}"
+        summary += "; C2 is the highest order measured)" if lowest == MAX_ORDER else ")"
+        lines.append(f"  continuity      {summary}")
+        for group in _joint_groups(info.joints):
+            first, last = group[0], group[-1]
+            where = f"joint {first.index}" if len(group) == 1 else f"joints {first.index}-{last.index}"
+            if first.closing:
+                where += " (closing)"
+            t = f"t = {_g(first.t)}" if len(group) == 1 else f"t = {_g(first.t)} .. {_g(last.t)}"
+            lines.append(f"    {where:<16}{t:<22}{first.verdict}{_jump_note(group)}")
+    if info.inside_hull is not None:
+        verdict = "yes" if info.inside_hull else "NO"
+        lines.append(f"  convex hull     every sample inside the control points' hull: {verdict}")
+    return "\n".join(lines) + "\n"
