@@ -7,7 +7,11 @@ exist; ``rm -rf bench/data`` regenerates them), installs GNU plotutils with apt
 when its ``spline`` is missing (the peer is skipped, with a message, where that
 is not possible), runs every job as a child process and measures its wall time
 and its peak resident memory (``os.wait4``'s ru_maxrss: the largest of the
-child and of the processes it waited for, not their sum). The commands of one
+child and of the processes it waited for, not their sum). Linux counts the
+memory a child shares with its parent at fork() into the child's ru_maxrss, so
+this process keeps itself small: numpy is imported only in the child that
+generates the inputs, and a peak that is not above the harness's own RSS at
+fork() is shown as "≤ N" (a floor, not a measurement). The commands of one
 group are run round-robin, the start rotating every round, so that noise on
 this shared machine hits spline-cli and its peer alike; the table shows the
 median wall time and the largest peak RSS over the runs.
@@ -26,14 +30,12 @@ import resource
 import shlex
 import shutil
 import signal
-import statistics
 import subprocess
 import sys
 import threading
 import time
 from dataclasses import dataclass, field
 
-import numpy as np
 
 BENCH = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(BENCH)
@@ -79,6 +81,8 @@ def write_walk(size: str, with_tangents: bool) -> None:
     the same points with a tangent each, x y dx dy, no header (what
     ``--type hermite`` reads): the tangent is the step to the next point.
     """
+    import numpy as np
+
     count = SIZES[size]
     targets = [walk_path(size)] + ([walk_path(size, True)] if with_tangents else [])
     if all(os.path.exists(path) for path in targets):
@@ -116,6 +120,8 @@ def small_paths() -> list[str]:
 
 
 def write_small_inputs() -> None:
+    import numpy as np
+
     if not os.path.exists(ten_point_path()):
         rng = np.random.default_rng([SEED, 10])
         points = np.cumsum(rng.standard_normal((10, 2)), axis=0)
@@ -135,6 +141,7 @@ def write_small_inputs() -> None:
 
 
 def generate_inputs(groups: set[str]) -> None:
+    """Write the inputs the groups need (run in a child: numpy stays out of this process)."""
     os.makedirs(DATA, exist_ok=True)
     if groups & {"small", "batch"}:
         write_small_inputs()
@@ -204,6 +211,7 @@ class Run:
     peak_mb: float
     code: int
     stderr: str = ""
+    floor_mb: float = 0.0  # this process's RSS at fork(): a lower bound of any child's ru_maxrss
 
 
 @dataclass
@@ -221,10 +229,31 @@ class Command:
     checks: list[str] = field(default_factory=list)
 
     def median_wall(self) -> float | None:
-        return statistics.median(run.wall for run in self.runs) if self.runs else None
+        return median([run.wall for run in self.runs]) if self.runs else None
 
     def peak_mb(self) -> float | None:
         return max(run.peak_mb for run in self.runs) if self.runs else None
+
+    def at_floor(self) -> bool:
+        """True when the peak is no more than what the child shared with this process at fork()."""
+        return bool(self.runs) and all(run.peak_mb <= run.floor_mb + 1 for run in self.runs)
+
+
+def median(values: list[float]) -> float:
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
+
+
+def own_rss_mb() -> float:
+    try:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return 0.0
 
 
 class Runner:
@@ -245,6 +274,7 @@ class Runner:
         error_path = os.path.join(LOGS, command.key + ".stderr")
         stdout = open(command.stdout, "wb") if command.stdout else subprocess.DEVNULL
         with open(error_path, "wb") as stderr:
+            floor = own_rss_mb()
             started = time.perf_counter()
             child = subprocess.Popen(
                 command.argv, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
@@ -271,7 +301,7 @@ class Runner:
             name = signal.Signals(-child.returncode).name
             message = f"killed by {name}" + (" (timeout)" if wall >= self.timeout else "") + (
                 f": {message}" if message else "")
-        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message)
+        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message, floor)
 
     def run_group(self, name: str, commands: list[Command], runs: int) -> None:
         """``runs`` rounds of every command, the start rotating each round."""
@@ -282,7 +312,7 @@ class Runner:
                 if command.failed is not None:
                     continue  # a failed command is not repeated
                 run = self.run_once(command)
-                status = f"{run.wall:8.3f} s {run.peak_mb:8.1f} MB"
+                status = f"{run.wall:8.3f} s {run.peak_mb:8.1f} MB (floor {run.floor_mb:.1f})"
                 if run.code != 0:
                     command.failed = run
                     status += f"  FAILED (exit {run.code}): {run.stderr}"
@@ -311,7 +341,8 @@ def _remove_output(command: Command) -> None:
 def count_lines(path: str) -> int:
     lines = 0
     with open(path, "rb") as handle:
-        while block := handle.read(1 << 24):
+        # Small blocks: memory this process touches raises the floor of every later child.
+        while block := handle.read(1 << 20):
             lines += block.count(b"\n")
     return lines
 
@@ -474,7 +505,8 @@ def _cells(command: Command | None) -> tuple[str, str]:
     if command.failed is not None:
         run = command.failed
         return f"FAILED (exit {run.code}): {run.stderr[:120].replace('|', '/')}", f"{run.peak_mb:.0f}"
-    return _seconds(command.median_wall()), f"{command.peak_mb():.0f}"
+    peak = f"{command.peak_mb():.0f}"
+    return _seconds(command.median_wall()), f"≤ {peak}" if command.at_floor() else peak
 
 
 def _target_text(target: str) -> str:
@@ -537,7 +569,8 @@ def notes(rows: list[Row], runner: Runner, plotutils_note: str, args: argparse.N
     result = [
         f"Runs: {args.runs} per command (the 10M memory jobs: 1; the 10-point job: {args.small_runs}); "
         "wall = median, MB = the largest peak RSS over the runs (ru_maxrss of the child and of the children "
-        "it waited for, in MiB); ratio = spline-cli's median / the peer's median.",
+        "it waited for, in MiB; \"≤ N\": not above the harness's own RSS at fork(), which Linux counts into "
+        "the child's, so only a bound); ratio = spline-cli's median / the peer's median.",
         f"plotutils: {plotutils_note}",
         "Time per group: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in runner.elapsed.items()),
         "Output checks (lines include a CSV header): " + "; ".join(checks),
@@ -577,8 +610,14 @@ def machine() -> list[str]:
     return [
         f"- Machine: `{' '.join(platform.uname())}`",
         f"- CPU: {cpu}, {os.cpu_count()} cores ({usable} usable){memory}",
-        f"- Python {platform.python_version()}, numpy {np.__version__}; {version}; git {commit}",
+        f"- Python {platform.python_version()}, numpy {numpy_version()}; {version}; git {commit}",
     ]
+
+
+def numpy_version() -> str:
+    done = subprocess.run([sys.executable, "-c", "import numpy; print(numpy.__version__)"], capture_output=True,
+                          text=True)
+    return done.stdout.strip() or "unknown"
 
 
 def write_results(text_table: str, note_lines: list[str], command: str) -> None:
@@ -610,6 +649,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--small-runs", type=int, default=15, help="runs of the 10-point job (default 15)")
     parser.add_argument("--only", default=",".join(GROUPS), help=f"comma-separated groups: {','.join(GROUPS)}")
     parser.add_argument("--write-results", action="store_true", help=f"write the table to {rel(RESULTS)}")
+    parser.add_argument("--generate-only", action="store_true", help="only write the inputs into bench/data/")
     parser.add_argument("--no-install", action="store_true", help="do not apt-get install plotutils")
     parser.add_argument("--memory-limit-mb", type=int, default=None,
                         help="address-space limit of every child, so that a runaway run fails instead of taking "
@@ -632,8 +672,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     command = " ".join([rel(sys.executable), rel(os.path.abspath(sys.argv[0])), *map(shlex.quote, sys.argv[1:])])
+    if args.generate_only:
+        generate_inputs(args.groups)
+        return 0
     started = time.perf_counter()
-    generate_inputs(args.groups)
+    # In a child, so that numpy and the generated arrays do not raise this process's RSS.
+    generator = [sys.executable, os.path.abspath(__file__), "--generate-only", "--only", ",".join(sorted(args.groups))]
+    if subprocess.run(generator, cwd=ROOT).returncode != 0:
+        log("generating the inputs failed")
+        return 1
     os.makedirs(OUT, exist_ok=True)
     spline, plotutils_note = None, "not needed by the chosen groups"
     if args.groups & {"batch", "100k", "1m"}:

@@ -146,13 +146,16 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 @click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay).")
 @click.option("--show", type=ShowList(), default="", metavar="control,points",
               help="SVG: overlay the control polygon and/or the control points.")
-@click.option("--max-samples", type=click.IntRange(min=1), default=100_000_000, show_default=True,
+@click.option("--max-samples", type=click.IntRange(min=1), default=1_000_000_000, show_default=True,
               help="Refuse a curve that would give more samples than this.")
+@click.option("--chunk-segments", type=click.IntRange(min=1), default=4096, hidden=True,
+              help="Segments evaluated and written at a time (output does not depend on it).")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
 def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format,
-            output_format, output, out_dir, precision, y_up, show, max_samples, quiet, debug) -> None:
+            output_format, output, out_dir, precision, y_up, show, max_samples, chunk_segments, quiet,
+            debug) -> None:
     """Convert control points in INPUT files (or stdin) into a spline.
 
     \b
@@ -188,6 +191,7 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
             precision=precision,
             svg=SvgOptions(y_up=y_up, show=show),
             max_samples=max_samples,
+            chunk_segments=chunk_segments,
         )
         warn = _warn(quiet)
         if out_dir is not None:

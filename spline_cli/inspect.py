@@ -43,7 +43,7 @@ DEFAULT_TOLERANCE = 1e-9
 #: Relative accuracy the arc length is refined to (the issue asks for 1e-9).
 ARC_LENGTH_RTOL = 1e-13
 #: Gauss-Legendre points per subinterval, and limits of the refinement.
-GAUSS_POINTS = 10
+GAUSS_POINTS = 16
 MAX_REFINEMENTS = 48
 MAX_INTERVALS = 1 << 22
 #: Highest derivative order the continuity check measures (the lecture's C2).
@@ -57,10 +57,18 @@ _EPS = float(np.finfo(float).eps)
 
 
 def _norms(vectors: np.ndarray) -> np.ndarray:
-    """Euclidean norms of rows (n, dims), without overflow for huge values."""
-    scale = np.max(np.abs(vectors), axis=-1) if vectors.shape[-1] else np.zeros(vectors.shape[:-1])
-    safe = np.where(scale == 0.0, 1.0, scale)
-    return scale * np.sqrt(np.sum((vectors / safe[..., None]) ** 2, axis=-1))
+    """Euclidean norms over the last axis, without overflow or underflow:
+    where the plain sum of squares leaves the safe range, it is redone with
+    each vector scaled by its largest component."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        norms = np.sqrt(np.einsum("...i,...i->...", vectors, vectors))
+    unsafe = ~((norms > 1e-150) & (norms < 1e150))
+    if unsafe.any():
+        rows = vectors[unsafe]
+        scale = np.max(np.abs(rows), axis=-1) if rows.shape[-1] else np.zeros(rows.shape[:-1])
+        safe = np.where((scale == 0.0) | ~np.isfinite(scale), 1.0, scale)
+        norms[unsafe] = scale * np.sqrt(np.sum((rows / safe[..., None]) ** 2, axis=-1))
+    return norms
 
 
 def parameter_steps(curve: Piecewise) -> np.ndarray:
@@ -308,25 +316,32 @@ def arc_length(curve: Piecewise, rtol: float = ARC_LENGTH_RTOL) -> ArcLength:
     lengths = np.zeros(segments)
     error = 0.0
 
+    derivative = None
+    if isinstance(curve, PiecewiseCubic):  # P'(u) = 3a u^2 + 2b u + c, gathered once per interval
+        derivative = np.stack([3.0 * curve.coeffs[:, 0], 2.0 * curve.coeffs[:, 1], curve.coeffs[:, 2]], axis=1)
+
     def rule(segment: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
         width = high - low
-        u = low[:, None] + width[:, None] * nodes[None, :]
+        u = low[:, None] + width[:, None] * nodes[None, :]  # (M, GAUSS_POINTS)
         with np.errstate(all="ignore"):
-            velocity = curve.evaluate(np.repeat(segment, GAUSS_POINTS), u.ravel(), 1)
-        speed = _norms(velocity).reshape(u.shape)
-        return width * (speed @ weights)
+            if derivative is None:
+                velocity = curve.evaluate(np.repeat(segment, GAUSS_POINTS), u.ravel(), 1).reshape(*u.shape, -1)
+            else:
+                c = derivative[segment][:, None]  # (M, 1, 3, D)
+                at = u[..., None]
+                velocity = (c[..., 0, :] * at + c[..., 1, :]) * at + c[..., 2, :]
+        return width * (_norms(velocity) @ weights)
 
     segment = np.arange(segments)
     low, high = np.zeros(segments), np.ones(segments)
     coarse = rule(segment, low, high)
-    estimate = math.fsum(coarse)
     used = segments
     for refinement in range(MAX_REFINEMENTS + 1):
         middle = 0.5 * (low + high)
         left, right = rule(segment, low, middle), rule(segment, middle, high)
         fine = left + right
         difference = np.abs(fine - coarse)
-        estimate = math.fsum(lengths) + math.fsum(fine)
+        estimate = float(np.sum(lengths) + np.sum(fine))
         allowed = rtol * estimate * (high - low) / segments
         last = refinement == MAX_REFINEMENTS or 2 * segment.size > MAX_INTERVALS
         done = (difference <= allowed) | last | ~np.isfinite(fine)
@@ -394,12 +409,9 @@ def _inside_hull_2d(samples: np.ndarray, control: np.ndarray, tolerance: float) 
         return bool(np.all(_norms(samples - (start + along[:, None] * direction)) <= tolerance))
     edges = np.roll(hull, -1, axis=0) - hull
     lengths = _norms(edges)
-    block = max(1, 4_000_000 // len(hull))
-    for first in range(0, samples.shape[0], block):
-        chunk = samples[first : first + block]
-        offset = chunk[:, None, :] - hull[None, :, :]  # (M, E, 2)
-        # signed distance to each edge's line, positive inside (counter-clockwise hull)
-        inside = (edges[None, :, 0] * offset[..., 1] - edges[None, :, 1] * offset[..., 0]) / lengths
+    for corner, edge, length in zip(hull, edges, lengths, strict=True):
+        # signed distance to the edge's line, positive inside (counter-clockwise hull)
+        inside = (edge[0] * (samples[:, 1] - corner[1]) - edge[1] * (samples[:, 0] - corner[0])) / length
         if np.any(inside < -tolerance):
             return False
     return True

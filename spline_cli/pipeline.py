@@ -16,11 +16,13 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
 
-from .curves import CURVE_TYPES, END_POLICIES, POLYNOMIAL_WARN_POINTS, CurveSpec, build
+import numpy as np
+
+from .curves import CURVE_TYPES, END_POLICIES, POLYNOMIAL_WARN_POINTS, CurveSpec, plan
 from .errors import DataError
 from .model import ControlCurve
 from .readers import read_curves
-from .sampling import sample
+from .sampling import CHUNK_SEGMENTS, sample_blocks
 from .writers import SampledCurve, SvgOptions, write_csv, write_json, write_svg
 
 DEFAULTS: dict[str, Any] = {
@@ -30,8 +32,11 @@ DEFAULTS: dict[str, Any] = {
     "alpha": 0.5,
     "samples": 16,
 }
-#: Refuse to sample more than this per curve unless asked to (--max-samples).
-MAX_SAMPLES_DEFAULT = 100_000_000
+#: Refuse to sample more than this per curve unless asked to (--max-samples):
+#: the output streams in flat memory, but a billion rows fill a disk.
+MAX_SAMPLES_DEFAULT = 1_000_000_000
+#: Curves with at most this many samples are sampled before writing starts.
+EAGER_SAMPLES = 1 << 20
 
 
 @dataclass
@@ -47,6 +52,7 @@ class ConvertOptions:
     precision: int | None = None
     svg: SvgOptions = field(default_factory=SvgOptions)
     max_samples: int = MAX_SAMPLES_DEFAULT
+    chunk_segments: int = CHUNK_SEGMENTS
 
 
 def _is_finite(number: int | float) -> bool:
@@ -99,33 +105,42 @@ def sample_curves(
     options: ConvertOptions,
     warn: Callable[[str], None] = lambda message: None,
 ) -> list[SampledCurve]:
-    """Build and sample every curve; errors name the file, line and curve."""
+    """Plan and sample every curve; errors name the file, line and curve.
+
+    Every curve is checked before anything is written.  Curves of up to
+    EAGER_SAMPLES samples are sampled here, so that their errors also come
+    before any output; longer ones are sampled while they are written, a
+    chunk of segments at a time, in flat memory and with the same bytes.
+    """
     several = len(curves) > 1
     sampled = []
     for index, curve in enumerate(curves):
         context = _describe(curve, index, several)
         try:
             spec, samples = resolve(curve, options)
-            built = build(curve, spec)
-            total = built.segment_count * samples + 1
+            curve_plan = plan(curve, spec)
+            total = curve_plan.segment_count * samples + 1
             if total > options.max_samples:
                 raise DataError(
-                    f"{total:,} samples would be written ({built.segment_count:,} segments x {samples});"
+                    f"{total:,} samples would be written ({curve_plan.segment_count:,} segments x {samples});"
                     f" raise --max-samples to allow it"
                 )
-            if spec.curve_type == "polynomial" and curve.points.shape[0] > POLYNOMIAL_WARN_POINTS:
-                degree = curve.points.shape[0] - 1
+            if spec.curve_type == "polynomial" and len(curve.points) > POLYNOMIAL_WARN_POINTS:
+                degree = len(curve.points) - 1
                 warn(
                     f"{curve.source}: {context}polynomial of degree {degree}: high-degree interpolation"
                     " oscillates wildly between the points (the lecture's argument for splines);"
                     " consider --type cardinal"
                 )
-            points = sample(built, samples)
+            blocks = _located(curve, context, curve_plan, samples, options.chunk_segments)
+            if total <= EAGER_SAMPLES:
+                points = np.concatenate(list(blocks()))
+                blocks = (lambda points: lambda: iter((points,)))(points)
         except DataError as error:
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
         label = curve.curve_id if curve.curve_id is not None else index
-        sampled.append(SampledCurve(label, points, curve.points, spec.ends == "closed"))
+        sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, spec.ends == "closed"))
     dims = {curve.dims for curve in sampled}
     if len(dims) > 1:
         raise DataError(
@@ -133,6 +148,19 @@ def sample_curves(
             source=curves[0].source,
         )
     return sampled
+
+
+def _located(curve: ControlCurve, context: str, curve_plan, samples: int, chunk_segments: int):
+    """A factory of sample-block iterators whose errors name the curve."""
+
+    def blocks():
+        try:
+            yield from sample_blocks(curve_plan, samples, chunk_segments)
+        except DataError as error:
+            error.message = context + error.message
+            raise error.located(curve.source, curve.line) from None
+
+    return blocks
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:

@@ -10,6 +10,7 @@ import csv
 import json
 import math
 import os
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -27,6 +28,7 @@ ID_NAMES = ("curve", "id")
 HEADER_NAMES = {*COORDINATE_NAMES, *TANGENT_NAMES, *ID_NAMES}
 CURVE_OPTION_KEYS = ("type", "tension", "alpha", "ends", "samples")
 CURVE_KEYS = {"points", "tangents", "id", *CURVE_OPTION_KEYS}
+DECIMAL_COMMA = re.compile(r"[+-]?(\d+,\d*|,\d+)([eE][+-]?\d+)?")
 #: Larger JSON is refused with a clear message (CSV has no such limit).
 MAX_JSON_BYTES = 1 << 30
 
@@ -177,6 +179,14 @@ def _split(line: str, delimiter: str | None) -> list[str]:
     return [field.strip() for field in next(csv.reader([line], delimiter=delimiter))]
 
 
+def _decimal_point(field: str, delimiter: str | None) -> str:
+    """Spreadsheets separate with semicolons where the comma is the decimal
+    mark (1,5;7,25): such a number is read with a point."""
+    if delimiter == ";" and DECIMAL_COMMA.fullmatch(field):
+        return field.replace(",", ".")
+    return field
+
+
 def _content_lines(text: str):
     """(line number, content or None for a blank line) with comments removed;
     comment-only lines are skipped, blank lines reported as None."""
@@ -255,17 +265,19 @@ def parse_csv(text: str, hermite: bool = False) -> list[ControlCurve]:
         if layout is None:
             delimiter = detect_delimiter(line)
             fields = _split(line, delimiter)
-            header = _is_header(fields)
+            header = _is_header([_decimal_point(field, delimiter) for field in fields])
             layout = _Layout(fields, header, hermite, number)
             if header:
                 continue
         fields = _split(line, delimiter)
         if len(fields) != layout.width:
             raise DataError(f"expected {layout.width} fields, found {len(fields)}", line=number)
-        values = [parse_number(fields[column], number, column + 1) for column in layout.coords]
+        values = [parse_number(_decimal_point(fields[column], delimiter), number, column + 1)
+                  for column in layout.coords]
         tangents = None
         if layout.tangents is not None:
-            tangents = [parse_number(fields[column], number, column + 1) for column in layout.tangents]
+            tangents = [parse_number(_decimal_point(fields[column], delimiter), number, column + 1)
+                        for column in layout.tangents]
         if layout.id_column is not None:
             key = fields[layout.id_column]
             if not key:

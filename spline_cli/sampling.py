@@ -3,6 +3,8 @@ the curve's very last point once, so S segments give S*N + 1 points."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from .errors import DataError
@@ -39,3 +41,27 @@ def sample_parameters(curve: Piecewise, samples_per_segment: int) -> tuple[np.nd
     segment = np.append(np.arange(count) // n, curve.segment_count - 1)
     u = np.append((np.arange(count) % n) / n, 1.0)
     return segment, u
+
+
+#: Segments evaluated and written at a time: small enough for flat memory,
+#: large enough that numpy's per-call overhead vanishes.
+CHUNK_SEGMENTS = 4096
+
+
+def sample_blocks(plan, samples_per_segment: int, chunk_segments: int = CHUNK_SEGMENTS) -> Iterator[np.ndarray]:
+    """The same S * N + 1 samples as ``sample``, in consecutive blocks built
+    from a curve plan (curves.plan) a chunk of segments at a time.  Every
+    segment depends only on its own window of points, so the blocks are
+    byte-identical to sampling the whole curve at once."""
+    total = plan.segment_count
+    first_row = None
+    for first in range(0, total, chunk_segments):
+        with np.errstate(all="ignore"):
+            block = plan.sample_chunk(first, min(total, first + chunk_segments), samples_per_segment)
+        check_finite(block)
+        if first_row is None:
+            first_row = block[:1]
+        yield block
+    last = first_row if plan.closed else np.asarray(plan.end_point(), dtype=float)[None, :]
+    check_finite(last)
+    yield last

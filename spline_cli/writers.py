@@ -6,7 +6,9 @@ about which spline made the samples.
 
 from __future__ import annotations
 
+import itertools
 import re
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any, BinaryIO
 
@@ -28,18 +30,28 @@ class SampledCurve:
     """What a writer needs of one curve.
 
     label: the id written in the ``curve`` column / JSON ``id`` / SVG title;
-    points: (samples, dims); control: (n, dims) control points (for overlays);
-    closed: whether the control polygon is a loop.
+    chunks: called with no arguments, gives a fresh iterator over the samples
+    in consecutive blocks of shape (rows, dims) — a curve of any length is
+    written in flat memory, and SVG can pass over it twice (view, then points);
+    control: (n, dims) control points (for overlays); closed: whether the
+    control polygon is a loop.
     """
 
     label: Any
-    points: np.ndarray
-    control: np.ndarray
+    chunks: Callable[[], Iterable[np.ndarray]]
+    control: Any
+    dims: int
     closed: bool = False
 
+    @classmethod
+    def from_points(cls, label: Any, points: np.ndarray, control: Any, closed: bool = False) -> SampledCurve:
+        """A curve whose samples are already in one array."""
+        return cls(label, lambda: iter((points,)), control, int(points.shape[1]), closed)
+
     @property
-    def dims(self) -> int:
-        return int(self.points.shape[1])
+    def points(self) -> np.ndarray:
+        """All samples in one array (for small curves and tests)."""
+        return np.concatenate(list(self.chunks()))
 
 
 def _csv_field(value: Any) -> str:
@@ -57,7 +69,8 @@ def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | Non
     stream.write((",".join((["curve"] if several else []) + names) + "\n").encode())
     for curve in curves:
         prefix = (_csv_field(curve.label) + ",").encode() if several else b""
-        stream.write(format_rows(curve.points, precision, prefix=prefix))
+        for block in curve.chunks():
+            stream.write(format_rows(block, precision, prefix=prefix))
 
 
 def _json_scalar(value: Any) -> bytes:
@@ -72,8 +85,11 @@ def write_json(stream: BinaryIO, curves: list[SampledCurve], precision: int | No
     stream.write(b'{"curves":[\n')
     for index, curve in enumerate(curves):
         stream.write(b'{"id":' + _json_scalar(curve.label) + b',"points":[\n')
-        body = format_rows(curve.points, precision, row_end=b"],\n", prefix=b"[")
-        stream.write(body[:-2] + b"\n]}")
+        pending = b""  # the last block waits so that its final comma can go
+        for block in curve.chunks():
+            stream.write(pending)
+            pending = format_rows(block, precision, row_end=b"],\n", prefix=b"[")
+        stream.write(pending[:-2] + b"\n]}")
         stream.write(b",\n" if index < len(curves) - 1 else b"\n")
     stream.write(b"]}\n")
 
@@ -92,12 +108,14 @@ def _bounds(
     """x0, y0, x1, y1 of what is drawn: the coordinates as written (rounded)."""
     lows, highs = [], []
     for curve in curves:
-        arrays = [curve.points[:, :2]]
+        arrays = (block[:, :2] for block in curve.chunks())
         if include_control:
-            arrays.append(curve.control[:, :2])
-        for array in (prepare(array, precision) for array in arrays):
-            lows.append(array.min(axis=0))
-            highs.append(array.max(axis=0))
+            arrays = itertools.chain(arrays, [np.asarray(curve.control)[:, :2]])
+        for array in arrays:
+            array = prepare(array, precision)
+            if array.shape[0]:
+                lows.append(array.min(axis=0))
+                highs.append(array.max(axis=0))
     low = np.min(lows, axis=0)
     high = np.max(highs, axis=0)
     return float(low[0]), float(low[1]), float(high[0]), float(high[1])
@@ -150,7 +168,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     if options.y_up:
         root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(y0 + y1)})")
         drawing.add(root)
-    streams: dict[str, np.ndarray] = {}
+    streams: dict[str, Callable[[], Iterable[np.ndarray]]] = {}
     # The placeholders must not occur in any curve's title (its label).
     marker = "@@"
     while any(marker in str(curve.label) for curve in curves):
@@ -158,7 +176,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
     for index, curve in enumerate(curves):
         token = f"{marker}points-{index}{marker}"
-        streams[token] = curve.points[:, :2]
+        streams[token] = curve.chunks
         element = StreamedPolyline(
             token, class_="curve", stroke=PALETTE[index % len(PALETTE)], stroke_width=fmt(stroke)
         )
@@ -171,7 +189,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
         )
         for index, curve in enumerate(curves):
             token = f"{marker}control-{index}{marker}"
-            streams[token] = curve.control[:, :2]
+            streams[token] = lambda curve=curve: iter((np.asarray(curve.control),))
             element = StreamedPolyline(token)
             if curve.closed:
                 element.elementname = "polygon"
@@ -180,7 +198,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
         group = root.add(drawing.g(class_="control-points", fill="#444444"))
         radius = fmt(stroke * 2)
         for curve in curves:
-            for x, y in curve.control[:, :2]:
+            for x, y in np.asarray(curve.control)[:, :2]:
                 center = (format_number(x, options.precision), format_number(y, options.precision))
                 group.add(drawing.circle(center=center, r=radius))
     import io
@@ -189,10 +207,14 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     drawing.write(buffer, pretty=True, indent=1)
     document = buffer.getvalue()
     position = 0
-    for token, points in streams.items():
+    for token, chunks in streams.items():
         at = document.index(token, position)
         stream.write(document[position:at].encode())
-        stream.write(format_rows(points, options.precision, row_end=b"\n")[:-1])
+        pending = b""  # one point per line; the last newline is dropped
+        for block in chunks():
+            stream.write(pending)
+            pending = format_rows(np.ascontiguousarray(block[:, :2]), options.precision, row_end=b"\n")
+        stream.write(pending[:-1])
         position = at + len(token)
     stream.write(document[position:].encode())
     if not document.endswith("\n"):

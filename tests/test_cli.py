@@ -278,23 +278,25 @@ def test_output_that_is_also_an_input_is_refused(zigzag):
 # ---------------------------------------------------------------- --precision
 
 
-def decimals(text: str) -> int:
-    return len(text.split(".")[1]) if "." in text else 0
+def decimals(field: str) -> int:
+    return len(field.split(".")[1]) if "." in field else 0
+
+
+def fields_of(csv_text: str) -> list[str]:
+    return [field for row in csv_text.splitlines()[1:] for field in row.split(",")]
 
 
 def test_precision_rounds_to_that_many_digits_after_the_point(zigzag):
-    exact = read_back(run("convert", str(zigzag)).stdout)[0].points
+    full = run("convert", str(zigzag)).stdout
     text = run("convert", str(zigzag), "--precision", "3").stdout
-    fields = [field for row in text.splitlines()[1:] for field in row.split(",")]
-    assert max(decimals(field) for field in fields) <= 3
-    assert max(decimals(field) for field in run("convert", str(zigzag)).stdout.split()[1:]) > 3
-    rounded = read_back(text)[0].points
+    assert max(decimals(field) for field in fields_of(full)) > 3
+    assert max(decimals(field) for field in fields_of(text)) <= 3
+    exact, rounded = read_back(full)[0].points, read_back(text)[0].points
     assert abs(rounded - exact).max() <= 0.0005 + 1e-12
 
 
 def test_precision_zero_gives_whole_numbers(zigzag):
-    rows = run("convert", str(zigzag), "--precision", "0").stdout.splitlines()[1:]
-    assert all(float(field).is_integer() for row in rows for field in row.split(","))
+    assert all(float(field).is_integer() for field in fields_of(run("convert", str(zigzag), "--precision", "0").stdout))
 
 
 def test_precision_applies_to_json_and_svg(zigzag):

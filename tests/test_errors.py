@@ -323,6 +323,13 @@ def test_curves_with_different_dimensions_are_bad_data(workdir):
     assert "different numbers of coordinates" in data_error("flat.csv", "deep.csv")
 
 
+def test_curve_leaving_double_range_in_a_late_segment_leaves_the_output_alone(workdir):
+    rows = "".join(f"{i},0,1,0\n" for i in range(6000))
+    put("far.csv", "x,y,dx,dy\n" + rows + "1.7e308,0,1e308,0\n1.7e308,1,-1e308,0\n")
+    assert data_error("far.csv", "-t", "hermite") == (
+        "spline-cli: error: far.csv:2: the curve leaves the range of double precision numbers (values too large)")
+
+
 def test_too_many_samples_is_refused(workdir):
     assert "raise --max-samples" in data_error("--max-samples", "10", stdin="0 0\n1 1\n")
 

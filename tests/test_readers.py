@@ -33,6 +33,27 @@ def test_csv_delimiter_is_detected(text):
     assert points_of(curve) == [[0, 0], [1, 2], [3, 4]]
 
 
+def test_csv_semicolon_separated_with_decimal_commas():
+    (curve,) = parse_csv("X;Y\r\n1,5;-7,25\r\n,5;2e3\r\n3;4,\r\n")
+    assert points_of(curve) == [[1.5, -7.25], [0.5, 2000], [3, 4]]
+
+
+def test_csv_semicolon_separated_decimal_comma_in_the_first_row():
+    (curve,) = parse_csv("0,5;1\n2;3,5\n")
+    assert points_of(curve) == [[0.5, 1], [2, 3.5]]
+
+
+def test_csv_comma_that_is_not_a_decimal_mark_stays_an_error():
+    with pytest.raises(DataError, match="not a number: '1,2,3'") as caught:
+        parse_csv("x;y\n0;0\n1,2,3;4\n")
+    assert (caught.value.line, caught.value.column) == (3, 1)
+
+
+def test_csv_semicolon_separated_ids_keep_their_commas():
+    curves = parse_csv("curve;x;y\n\"a,b\";0;0\n\"a,b\";1;1\n1,5;2;2\n")
+    assert [curve.curve_id for curve in curves] == ["a,b", "1,5"]
+
+
 @pytest.mark.parametrize("header", ["x,y", "X,Y", "y,x", "Y,x", '"x","y"'])
 def test_csv_header_columns_are_found_by_name_in_any_order_and_case(header):
     names = [name.strip('"').lower() for name in header.split(",")]

@@ -1,0 +1,291 @@
+"""``spline-cli diff EXPECTED ACTUAL``: numeric golden-file comparison (issue 5).
+
+Exit status 0 when every value agrees within the tolerance (default exact),
+1 when the files differ or one cannot be read, 2 for bad usage.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from spline_cli import diffing
+from spline_cli.cli import cli
+
+FORMATS = ("csv", "json", "svg")
+POINTS = "0 0\n1 2\n3 1\n4 4\n6 0\n"
+# The same points with the last one moved by one part in 10^12.
+POINTS_NUDGED = "0 0\n1 2\n3 1\n4 4\n6 0.000000000001\n"
+
+
+def run(*args: str, stdin: str | None = None, code: int = 0):
+    result = CliRunner().invoke(cli, list(args), input=stdin, catch_exceptions=False, prog_name="spline-cli")
+    assert result.exit_code == code, result.output
+    return result
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+def converted(tmp_path: Path, name: str, points: str, fmt: str, *options: str) -> Path:
+    """A genuine spline-cli output of ``points``."""
+    target = tmp_path / f"{name}.{fmt}"
+    run("convert", "-n", "4", *options, "-o", str(target), stdin=points)
+    return target
+
+
+def diff(*args: object, code: int):
+    return run("diff", *(str(arg) for arg in args), code=code)
+
+
+# ---------------------------------------------------------------- exit codes
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_identical_outputs_are_equal_with_exit_0_and_no_output(tmp_path, fmt):
+    expected = converted(tmp_path, "expected", POINTS, fmt)
+    actual = converted(tmp_path, "actual", POINTS, fmt)
+    result = diff(expected, actual, code=0)
+    assert result.stdout == "" and result.stderr == ""
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_a_last_digits_difference_fails_by_default(tmp_path, fmt):
+    expected = converted(tmp_path, "expected", POINTS, fmt)
+    actual = converted(tmp_path, "actual", POINTS_NUDGED, fmt)
+    assert expected.read_bytes() != actual.read_bytes()
+    result = diff(expected, actual, code=1)
+    assert "differ" in result.stdout
+    assert "largest deviation" in result.stdout
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+@pytest.mark.parametrize("tolerance", (("--rtol", "1e-9"), ("--atol", "1e-9")))
+def test_a_difference_within_tolerance_is_equal(tmp_path, fmt, tolerance):
+    expected = converted(tmp_path, "expected", POINTS, fmt)
+    actual = converted(tmp_path, "actual", POINTS_NUDGED, fmt)
+    result = diff(expected, actual, *tolerance, code=0)
+    assert result.stdout == ""
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_a_difference_beyond_tolerance_fails(tmp_path, fmt):
+    expected = converted(tmp_path, "expected", POINTS, fmt)
+    actual = converted(tmp_path, "actual", POINTS_NUDGED, fmt)
+    diff(expected, actual, "--atol", "1e-14", code=1)
+
+
+def test_tolerance_is_atol_plus_rtol_times_the_expected_value(tmp_path):
+    expected = write(tmp_path / "expected.csv", "x,y\n100,0\n")
+    actual = write(tmp_path / "actual.csv", "x,y\n100.5,0\n")
+    diff(expected, actual, "--rtol", "0.005", code=0)
+    diff(expected, actual, "--rtol", "0.004", code=1)
+    diff(expected, actual, "--rtol", "0.004", "--atol", "0.1", code=0)
+    diff(expected, actual, "--atol", "0.5", code=0)
+    diff(expected, actual, "--atol", "0.49", code=1)
+
+
+def test_crlf_line_endings_do_not_make_a_difference(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    actual = write(tmp_path / "actual.csv", expected.read_text().replace("\n", "\r\n"))
+    diff(expected, actual, code=0)
+
+
+def test_standard_input_can_be_one_of_the_files(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    run("diff", str(expected), "-", stdin=expected.read_text(), code=0)
+
+
+# ---------------------------------------------------------------- what a difference report says
+
+
+def test_a_value_difference_names_curve_row_column_and_both_values(tmp_path):
+    expected = write(tmp_path / "expected.csv", "x,y\n0.0,0.0\n1.0,2.0\n2.0,4.0\n")
+    actual = write(tmp_path / "actual.csv", "x,y\n0.0,0.0\n1.0,2.5\n2.0,4.0\n")
+    out = diff(expected, actual, code=1).stdout
+    assert "curve 0, row 1 (line 3), column y: expected 2.0, actual 2.5" in out
+    assert "largest deviation: 0.5, relative 0.25 at curve 0, row 1 (line 3), column y" in out
+    assert "1 of 6 compared values differ" in out
+
+
+def test_several_curves_are_named_by_position_and_id(tmp_path):
+    expected = write(tmp_path / "expected.csv", "curve,x,y\na,0,0\na,1,1\nb,0,0\nb,2,2\n")
+    actual = write(tmp_path / "actual.csv", "curve,x,y\na,0,0\na,1,1\nb,0,0\nb,2,2.25\n")
+    out = diff(expected, actual, code=1).stdout
+    assert "curve 1 ('b'), row 1 (line 5), column y: expected 2.0, actual 2.25" in out
+
+
+def test_the_largest_deviation_is_over_all_curves_and_columns(tmp_path):
+    expected = write(tmp_path / "expected.json", '{"curves":[{"id":0,"points":[[0,0],[1,1]]},'
+                     '{"id":1,"points":[[0,0],[5,5]]}]}')
+    actual = write(tmp_path / "actual.json", '{"curves":[{"id":0,"points":[[0,0.1],[1,1]]},'
+                   '{"id":1,"points":[[0,0],[5.75,5]]}]}')
+    out = diff(expected, actual, code=1).stdout
+    assert "curve 0, row 0, column y: expected 0.0, actual 0.1" in out
+    assert "curve 1, row 1, column x: expected 5.0, actual 5.75" in out
+    assert "largest deviation: 0.75, relative 0.15 at curve 1, row 1, column x" in out
+
+
+def test_differing_values_are_listed_up_to_a_limit_and_counted(tmp_path):
+    expected = write(tmp_path / "expected.csv", "x,y\n" + "".join(f"{i},0\n" for i in range(30)))
+    actual = write(tmp_path / "actual.csv", "x,y\n" + "".join(f"{i},1\n" for i in range(30)))
+    out = diff(expected, actual, code=1).stdout
+    assert out.count("column y: expected 0.0, actual 1.0") == 10
+    assert "... and 20 more differing values" in out
+    assert "30 of 60 compared values differ" in out
+    out = diff(expected, actual, "--max-listed", "2", code=1).stdout
+    assert out.count("column y: expected") == 2
+    assert "... and 28 more differing values" in out
+
+
+def test_quiet_prints_nothing_on_a_difference(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    actual = converted(tmp_path, "actual", POINTS_NUDGED, "csv")
+    result = diff(expected, actual, "--quiet", code=1)
+    assert result.stdout == "" and result.stderr == ""
+
+
+# ---------------------------------------------------------------- shape differences
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_different_row_counts_are_a_reported_difference(tmp_path, fmt):
+    expected = converted(tmp_path, "expected", POINTS, fmt)
+    actual = converted(tmp_path, "actual", POINTS + "7 7\n", fmt)
+    out = diff(expected, actual, code=1).stdout
+    assert "row count: expected 17 rows, actual 21 rows (comparing the first 17)" in out
+
+
+def test_identical_common_rows_still_report_the_row_count(tmp_path):
+    expected = write(tmp_path / "expected.csv", "x,y\n0,0\n1,1\n2,2\n")
+    actual = write(tmp_path / "actual.csv", "x,y\n0,0\n1,1\n")
+    out = diff(expected, actual, code=1).stdout
+    assert "row count: expected 3 rows, actual 2 rows" in out
+    assert "0 of 4 compared values differ" in out
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_different_curve_counts_are_a_reported_difference(tmp_path, fmt):
+    expected = converted(tmp_path, "expected", POINTS + "\n0 5\n1 6\n", fmt)
+    actual = converted(tmp_path, "actual", POINTS, fmt)
+    out = diff(expected, actual, code=1).stdout
+    assert "curve count: expected 2 curves, actual 1 curve" in out
+
+
+def test_different_columns_are_a_reported_difference(tmp_path):
+    expected = write(tmp_path / "expected.csv", "x,y\n0,0\n1,1\n")
+    actual = write(tmp_path / "actual.csv", "x,y,z\n0,0,0\n1,1,0\n")
+    out = diff(expected, actual, code=1).stdout
+    assert "columns: expected x,y, actual x,y,z (comparing x,y)" in out
+    assert "0 of 4 compared values differ" in out
+
+
+def test_columns_with_nothing_in_common_are_a_difference_not_a_crash(tmp_path):
+    expected = write(tmp_path / "expected.csv", "x,y\n0,0\n")
+    actual = write(tmp_path / "actual.csv", "u,v\n0,0\n")
+    out = diff(expected, actual, code=1).stdout
+    assert "columns: expected x,y, actual u,v" in out
+    assert "largest deviation: none" in out
+
+
+def test_json_curve_ids_are_compared(tmp_path):
+    expected = write(tmp_path / "expected.json", '{"curves":[{"id":"left","points":[[0,0],[1,1]]}]}')
+    actual = write(tmp_path / "actual.json", '{"curves":[{"id":"right","points":[[0,0],[1,1]]}]}')
+    out = diff(expected, actual, code=1).stdout
+    assert "id: expected 'left', actual 'right'" in out
+
+
+def test_json_with_different_keys_is_a_reported_difference(tmp_path):
+    expected = write(tmp_path / "expected.json", '{"curves":[{"id":0,"points":[[0,0],[1,1]]}]}')
+    actual = write(tmp_path / "actual.json", '{"curves":[{"id":0,"points":[[0,0],[1,1]],"speed":[1,1]}]}')
+    out = diff(expected, actual, code=1).stdout
+    assert "columns: expected x,y, actual x,y,speed" in out
+
+
+def test_svg_compares_only_the_curves_not_the_overlays(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "svg")
+    actual = converted(tmp_path, "actual", POINTS, "svg", "--show", "control,points", "--y-up")
+    diff(expected, actual, code=0)
+
+
+# ---------------------------------------------------------------- errors
+
+
+def test_a_missing_file_is_a_one_line_data_error(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    result = diff(expected, tmp_path / "missing.csv", code=1)
+    assert result.stdout == ""
+    assert result.stderr.startswith("spline-cli: error: ")
+    assert "missing.csv: cannot read input" in result.stderr
+    assert result.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "message"),
+    [
+        ("bad.csv", "x,y\n0,0\n1,abc\n", "bad.csv:3:2: not a number: 'abc'"),
+        ("bad.csv", "x,y\n0,0\n1\n", "bad.csv:3: expected 2 fields like the header, found 1"),
+        ("bad.csv", "", "bad.csv: empty file"),
+        ("bad.json", '{"curves": [{"points": [[0, 0], [1, ', "bad.json:1:"),
+        ("bad.json", '{"curves": [{"points": [[0, "a"]]}]}', "bad.json: curves[0].points[0]: expected a list of"),
+        ("bad.json", '{"name": 1}', 'bad.json: expected {"curves": [...]}'),
+        ("bad.svg", "<svg><polyline points='0,0 1,1'></svg>", "bad.svg:1:"),
+        ("bad.svg", "<svg><polyline points='0,0 1'/></svg>", "bad.svg: polyline 0: odd number of coordinates"),
+        ("bad.svg", "<svg><rect/></svg>", "bad.svg: no <polyline>"),
+    ],
+)
+def test_a_malformed_file_is_a_one_line_data_error(tmp_path, name, text, message):
+    good = write(tmp_path / ("good" + Path(name).suffix), {
+        ".csv": "x,y\n0,0\n", ".json": '{"curves":[{"id":0,"points":[[0,0]]}]}',
+        ".svg": "<svg><polyline class='curve' points='0,0'/></svg>",
+    }[Path(name).suffix])
+    bad = write(tmp_path / name, text)
+    for args in ((good, bad), (bad, good)):
+        result = diff(*args, code=1)
+        assert result.stdout == ""
+        assert result.stderr.startswith("spline-cli: error: ")
+        assert message in result.stderr
+        assert result.stderr.count("\n") == 1
+        assert "Traceback" not in result.output
+
+
+def test_comparing_different_formats_is_a_usage_error(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    actual = converted(tmp_path, "actual", POINTS, "json")
+    result = diff(expected, actual, code=2)
+    assert "cannot compare CSV" in result.stderr
+
+
+@pytest.mark.parametrize("option", (["--rtol", "-1"], ["--atol", "nan"], ["--rtol", "x"], ["--bogus"]))
+def test_bad_options_are_usage_errors(tmp_path, option):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    diff(expected, expected, *option, code=2)
+
+
+def test_missing_arguments_are_a_usage_error(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    diff(expected, code=2)
+
+
+def test_both_files_from_standard_input_is_a_usage_error():
+    diff("-", "-", code=2)
+
+
+# ---------------------------------------------------------------- the library
+
+
+def test_the_comparison_is_usable_from_python(tmp_path):
+    expected = diffing.parse_output(b"x,y\n0,0\n1,1\n", "a.csv", "csv")
+    actual = diffing.parse_output(b"x,y\n0,0\n1,1.5\n", "b.csv", "csv")
+    comparison = diffing.compare(expected, actual)
+    assert not comparison.equal
+    assert comparison.differing == 1 and comparison.compared == 4
+    (difference,) = comparison.listed
+    assert (difference.curve, difference.row, difference.column) == (0, 1, "y")
+    assert (difference.expected, difference.actual, difference.line) == (1.0, 1.5, 3)
+    assert comparison.largest == difference
+    assert diffing.compare(expected, actual, atol=0.5).equal
