@@ -9,9 +9,9 @@ is not possible), runs every job as a child process and measures its wall time
 and its peak resident memory (``os.wait4``'s ru_maxrss: the largest of the
 child and of the processes it waited for, not their sum). Linux counts the
 memory a child shares with its parent at fork() into the child's ru_maxrss, so
-this process keeps itself small: numpy is imported only in the child that
-generates the inputs, and a peak that is not above the harness's own RSS at
-fork() is shown as "≤ N" (a floor, not a measurement). The commands of one
+this process keeps itself small (numpy is imported only in the child that
+generates the inputs), and a peak no higher than that of `true` started the
+same way is shown as "≤ N" (a floor, not a measurement). The commands of one
 group are run round-robin, the start rotating every round, so that noise on
 this shared machine hits spline-cli and its peer alike; the table shows the
 median wall time and the largest peak RSS over the runs.
@@ -35,7 +35,6 @@ import sys
 import threading
 import time
 from dataclasses import dataclass, field
-
 
 BENCH = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(BENCH)
@@ -211,7 +210,7 @@ class Run:
     peak_mb: float
     code: int
     stderr: str = ""
-    floor_mb: float = 0.0  # this process's RSS at fork(): a lower bound of any child's ru_maxrss
+    floor_mb: float = 0.0  # ru_maxrss of `true` started the same way: what any child gets from fork()
 
 
 @dataclass
@@ -236,24 +235,13 @@ class Command:
 
     def at_floor(self) -> bool:
         """True when the peak is no more than what the child shared with this process at fork()."""
-        return bool(self.runs) and all(run.peak_mb <= run.floor_mb + 1 for run in self.runs)
+        return bool(self.runs) and all(run.peak_mb <= run.floor_mb + 0.5 for run in self.runs)
 
 
 def median(values: list[float]) -> float:
     ordered = sorted(values)
     middle = len(ordered) // 2
     return ordered[middle] if len(ordered) % 2 else (ordered[middle - 1] + ordered[middle]) / 2
-
-
-def own_rss_mb() -> float:
-    try:
-        with open("/proc/self/status") as handle:
-            for line in handle:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1]) / 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    return 0.0
 
 
 class Runner:
@@ -274,7 +262,6 @@ class Runner:
         error_path = os.path.join(LOGS, command.key + ".stderr")
         stdout = open(command.stdout, "wb") if command.stdout else subprocess.DEVNULL
         with open(error_path, "wb") as stderr:
-            floor = own_rss_mb()
             started = time.perf_counter()
             child = subprocess.Popen(
                 command.argv, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
@@ -297,21 +284,27 @@ class Runner:
         with open(error_path, errors="replace") as handle:
             lines = [line.strip() for line in handle if line.strip()]
         message = lines[0] if lines else ""
+        if message.startswith("Traceback") and len(lines) > 1:
+            message = lines[-1]  # a Python traceback: its last line says what went wrong
         if child.returncode < 0:
             name = signal.Signals(-child.returncode).name
             message = f"killed by {name}" + (" (timeout)" if wall >= self.timeout else "") + (
                 f": {message}" if message else "")
-        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message, floor)
+        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message)
 
     def run_group(self, name: str, commands: list[Command], runs: int) -> None:
         """``runs`` rounds of every command, the start rotating each round."""
         started = time.perf_counter()
+        calibration = Command("floor", [shutil.which("true") or "/bin/true"])
         for round_ in range(runs):
             shift = round_ % len(commands)
+            # The peak RSS that a child started from this process shows even when it does nothing.
+            floor = self.run_once(calibration).peak_mb
             for command in commands[shift:] + commands[:shift]:
                 if command.failed is not None:
                     continue  # a failed command is not repeated
                 run = self.run_once(command)
+                run.floor_mb = floor
                 status = f"{run.wall:8.3f} s {run.peak_mb:8.1f} MB (floor {run.floor_mb:.1f})"
                 if run.code != 0:
                     command.failed = run
@@ -569,12 +562,16 @@ def notes(rows: list[Row], runner: Runner, plotutils_note: str, args: argparse.N
     result = [
         f"Runs: {args.runs} per command (the 10M memory jobs: 1; the 10-point job: {args.small_runs}); "
         "wall = median, MB = the largest peak RSS over the runs (ru_maxrss of the child and of the children "
-        "it waited for, in MiB; \"≤ N\": not above the harness's own RSS at fork(), which Linux counts into "
-        "the child's, so only a bound); ratio = spline-cli's median / the peer's median.",
+        "it waited for, in MiB; \"≤ N\": not above what `true` shows when started the same way, since Linux "
+        "counts the memory a child shares with this process at fork() into its ru_maxrss: only a bound); "
+        "ratio = spline-cli's median / the peer's median.",
         f"plotutils: {plotutils_note}",
         "Time per group: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in runner.elapsed.items()),
         "Output checks (lines include a CSV header): " + "; ".join(checks),
     ]
+    if args.memory_limit_mb:
+        result.append(f"Every child ran with an address-space limit (RLIMIT_AS) of {args.memory_limit_mb} MiB "
+                      "(--memory-limit-mb), so that a runaway run fails instead of exhausting the shared machine.")
     if args.quick:
         result.append("--quick: the 10M memory jobs were skipped.")
     return result
@@ -607,8 +604,12 @@ def machine() -> list[str]:
                                 text=True).stdout.strip()
     except OSError:
         commit = "unknown"
+    try:
+        uname = subprocess.run(["uname", "-a"], capture_output=True, text=True).stdout.strip()
+    except OSError:
+        uname = ""
     return [
-        f"- Machine: `{' '.join(platform.uname())}`",
+        f"- Machine: `{uname or ' '.join(platform.uname())}`",
         f"- CPU: {cpu}, {os.cpu_count()} cores ({usable} usable){memory}",
         f"- Python {platform.python_version()}, numpy {numpy_version()}; {version}; git {commit}",
     ]

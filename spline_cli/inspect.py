@@ -212,6 +212,15 @@ def joint_continuity(curve: Piecewise, scale: Scale, tolerance: float = DEFAULT_
     return joints
 
 
+def continuity(curve: Piecewise, control: np.ndarray | None = None,
+               tolerance: float = DEFAULT_TOLERANCE) -> list[Joint]:
+    """joint_continuity with the scale taken from the curve (and its control
+    points, if given): the entry point for a curve built in Python."""
+    low, high = bounding_box(curve)
+    points = np.asarray(control, dtype=float) if control is not None else low[None, :]
+    return joint_continuity(curve, Scale.of(curve, low, high, points), tolerance)
+
+
 def _same_direction(first: np.ndarray, second: np.ndarray, tolerance: np.ndarray) -> np.ndarray:
     """Both vectors non-zero (above tolerance) and parallel, same sense: the
     smaller one's component across the other's direction is within tolerance."""

@@ -7,17 +7,20 @@ path, so the command can print one clear line.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
 import re
-from collections.abc import Callable
-from typing import Any
+import warnings
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any, BinaryIO
 
 import numpy as np
 
 from .errors import DataError
 from .model import ControlCurve
+from .store import PointStore
 
 STDIN_NAME = "<stdin>"
 CSV_EXTENSIONS = {".csv", ".tsv", ".tab", ".txt", ".dat", ".xy", ".xyz"}
@@ -56,31 +59,66 @@ def detect_format(name: str | None, data: bytes) -> str:
     return "json" if start in (b"[", b"{") else "csv"
 
 
-def read_source(path: str) -> tuple[str, bytes]:
-    """The display name and bytes of a file, or of stdin for ``-``."""
+def open_source(path: str) -> tuple[str, BinaryIO]:
+    """The display name and a binary stream of a file, or of stdin for ``-``."""
     import sys
 
     if path == "-":
         if sys.stdin is None:  # started with stdin closed (`<&-`)
             raise DataError("cannot read input: standard input is closed", source=STDIN_NAME)
-        try:
-            return STDIN_NAME, sys.stdin.buffer.read()
-        except OSError as error:
-            raise DataError(f"cannot read input: {error.strerror or error}", source=STDIN_NAME) from None
+        return STDIN_NAME, sys.stdin.buffer
     try:
-        with open(path, "rb") as handle:
-            return path, handle.read()
+        return path, open(path, "rb")
     except OSError as error:
-        reason = error.strerror or str(error)
-        raise DataError(f"cannot read input: {reason}", source=path) from None
+        raise DataError(f"cannot read input: {error.strerror or error}", source=path) from None
+
+
+class _Reading:
+    """A stream whose read errors become DataErrors."""
+
+    def __init__(self, name: str, stream: BinaryIO) -> None:
+        self.name, self.stream = name, stream
+
+    def read(self, size: int = -1) -> bytes:
+        try:
+            return self.stream.read(size)
+        except (OSError, ValueError) as error:
+            reason = getattr(error, "strerror", None) or error
+            raise DataError(f"cannot read input: {reason}", source=self.name) from None
+
+
+def read_source(path: str) -> tuple[str, bytes]:
+    """The display name and all bytes of a file, or of stdin for ``-``."""
+    name, stream = open_source(path)
+    try:
+        return name, _Reading(name, stream).read()
+    finally:
+        if path != "-":
+            stream.close()
 
 
 def read_curves(
     path: str, fmt: str | None = None, hermite: bool = False, warn: Warn = _no_warning
 ) -> list[ControlCurve]:
-    """Read one input (a path or ``-``) into its curves."""
-    name, data = read_source(path)
-    return parse_bytes(data, name, fmt, hermite, warn, path_for_format=None if path == "-" else path)
+    """Read one input (a path or ``-``) into its curves.  CSV is read in
+    blocks, so that input of any size needs flat memory."""
+    name, stream = open_source(path)
+    try:
+        reading = _Reading(name, stream)
+        first = reading.read(FIRST_BLOCK_BYTES)
+        fmt = fmt or detect_format(None if path == "-" else path, first)
+        if fmt == "json":
+            return parse_bytes(first + reading.read(), name, "json", hermite, warn)
+        try:
+            curves = parse_csv_blocks(iter_blocks(reading, first), hermite)
+        except DataError as error:
+            raise error.located(name) from None
+        for curve in curves:
+            curve.source = name
+        return curves
+    finally:
+        if path != "-":
+            stream.close()
 
 
 def parse_bytes(
@@ -93,11 +131,10 @@ def parse_bytes(
 ) -> list[ControlCurve]:
     fmt = fmt or detect_format(path_for_format, data)
     try:
-        text = decode_text(data)
         if fmt == "json":
-            curves = parse_json(text, warn)
+            curves = parse_json(decode_text(data), warn)
         else:
-            curves = parse_csv(text, hermite)
+            curves = parse_csv_blocks(blocks_of(data), hermite)
     except DataError as error:
         raise error.located(name) from None
     for curve in curves:
@@ -107,19 +144,27 @@ def parse_bytes(
 
 def decode_text(data: bytes) -> str:
     """UTF-8 text (a BOM is dropped); other encodings are refused clearly."""
-    if data.startswith((b"\xff\xfe", b"\xfe\xff")):
+    return decode_block(_check_start(data))
+
+
+def _check_start(raw: bytes) -> bytes:
+    """Refuse UTF-16 clearly and drop a UTF-8 byte-order mark."""
+    if raw.startswith((b"\xff\xfe", b"\xfe\xff")):
         raise DataError("input is UTF-16 text; convert it to UTF-8 (e.g. iconv -f UTF-16 -t UTF-8)")
-    nul = data.find(b"\x00")
+    return raw[3:] if raw.startswith(b"\xef\xbb\xbf") else raw
+
+
+def decode_block(raw: bytes, first_line: int = 1) -> str:
+    """UTF-8 text of a block of lines; errors name the line."""
+    nul = raw.find(b"\x00")
     if nul >= 0:
-        line = data.count(b"\n", 0, nul) + 1
+        line = first_line + raw.count(b"\n", 0, nul)
         raise DataError("NUL byte in input: this is not a text file", line=line)
     try:
-        text = data.decode("utf-8")
+        return raw.decode("utf-8")
     except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        byte = data[error.start]
-        raise DataError(f"input is not valid UTF-8 (byte 0x{byte:02x})", line=line) from None
-    return text[1:] if text.startswith("\ufeff") else text
+        line = first_line + raw.count(b"\n", 0, error.start)
+        raise DataError(f"input is not valid UTF-8 (byte 0x{raw[error.start]:02x})", line=line) from None
 
 
 # ---------------------------------------------------------------- CSV
@@ -187,10 +232,13 @@ def _decimal_point(field: str, delimiter: str | None) -> str:
     return field
 
 
-def _content_lines(text: str):
+def _content_lines(text: str, first_line: int = 1):
     """(line number, content or None for a blank line) with comments removed;
     comment-only lines are skipped, blank lines reported as None."""
-    for number, raw in enumerate(text.split("\n"), start=1):
+    lines = text.split("\n")
+    if text.endswith("\n"):
+        lines.pop()  # the end of the last line, not a blank line
+    for number, raw in enumerate(lines, start=first_line):
         line = raw.rstrip("\r")
         if not line.strip():
             yield number, None
@@ -249,62 +297,189 @@ class _Layout:
                 self.tangents = None
 
 
-def parse_csv(text: str, hermite: bool = False) -> list[ControlCurve]:
-    """CSV, TSV, semicolon or whitespace separated points (SPEC section 5)."""
-    delimiter: str | None = None
-    layout: _Layout | None = None
-    groups: dict[Any, list] = {}
-    block = 0
-    block_has_rows = False
-    for number, line in _content_lines(text):
-        if line is None:
-            if block_has_rows:
-                block += 1
-                block_has_rows = False
+#: First block small (the header and dialect are found line by line), then large.
+FIRST_BLOCK_BYTES = 1 << 16
+BLOCK_BYTES = 1 << 22
+#: Bytes that plain numeric rows are made of; a block of only these may take
+#: numpy's C parser.
+_NUMERIC_BYTES = b"0123456789eE+-. \t\r\n,;"
+_BLANK_LINE = re.compile(rb"(?:^|\n)[ \t\r]*\n")
+
+
+def iter_blocks(stream: BinaryIO, first: bytes = b"") -> Iterator[bytes]:
+    """Blocks of whole lines from a binary stream (the last may lack its newline)."""
+    carry = first
+    size = FIRST_BLOCK_BYTES
+    while True:
+        chunk = stream.read(size)
+        size = BLOCK_BYTES
+        if not chunk:
+            if carry:
+                yield carry
+            return
+        data = carry + chunk
+        cut = data.rfind(b"\n") + 1
+        if cut == 0:
+            carry = data
             continue
-        if layout is None:
-            delimiter = detect_delimiter(line)
-            fields = _split(line, delimiter)
-            header = _is_header([_decimal_point(field, delimiter) for field in fields])
-            layout = _Layout(fields, header, hermite, number)
-            if header:
+        yield data[:cut]
+        carry = data[cut:]
+
+
+def blocks_of(data: bytes) -> Iterator[bytes]:
+    """The same blocks from bytes already in memory."""
+    return iter_blocks(io.BytesIO(data))
+
+
+class _Group:
+    """The rows of one curve as they are read."""
+
+    def __init__(self, first_line: int, dims: int, tangent_dims: int | None) -> None:
+        self.first_line = first_line
+        self.points = PointStore(dims)
+        self.tangents = PointStore(tangent_dims) if tangent_dims else None
+        self.pending_points: list[list[float]] = []
+        self.pending_tangents: list[list[float]] = []
+
+    def flush(self) -> None:
+        if self.pending_points:
+            self.points.append(np.array(self.pending_points, dtype=float))
+            self.pending_points = []
+        if self.tangents is not None and self.pending_tangents:
+            self.tangents.append(np.array(self.pending_tangents, dtype=float))
+            self.pending_tangents = []
+
+
+class CsvParser:
+    """CSV, TSV, semicolon or whitespace separated points (SPEC section 5),
+    fed in blocks of whole lines so that input of any size reads in flat memory.
+
+    Blocks of plain numeric rows (no comments, blank lines, quotes or ids) go
+    through numpy's C parser; anything else, and any block numpy rejects, is
+    parsed line by line, which is also where exact error locations come from.
+    """
+
+    def __init__(self, hermite: bool = False) -> None:
+        self.hermite = hermite
+        self.delimiter: str | None = None
+        self.layout: _Layout | None = None
+        self.groups: dict[Any, _Group] = {}
+        self.block = 0
+        self.block_has_rows = False
+        self.next_line = 1
+
+    def feed(self, raw: bytes) -> None:
+        """Parse one block of whole lines."""
+        first_line = self.next_line
+        self.next_line += raw.count(b"\n")
+        if first_line == 1:
+            raw = _check_start(raw)
+        if not (self.layout is not None and self._feed_plain(raw, first_line)):
+            self._feed_lines(decode_block(raw, first_line), first_line)
+
+    def _feed_plain(self, raw: bytes, first_line: int) -> bool:
+        """The fast path; False when the block needs the line-by-line parser."""
+        layout = self.layout
+        if layout.id_column is not None or raw.translate(None, _NUMERIC_BYTES) or _BLANK_LINE.search(raw):
+            return False
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                table = np.loadtxt(io.StringIO(raw.decode("ascii")), delimiter=self.delimiter, ndmin=2, comments=None)
+        except ValueError:
+            return False
+        if table.shape[0] == 0:
+            return True
+        if table.shape[1] != layout.width or not np.isfinite(table).all():
+            return False
+        group = self._group(self.block, first_line)
+        group.points.append(table[:, layout.coords])
+        if layout.tangents is not None:
+            group.tangents.append(table[:, layout.tangents])
+        self.block_has_rows = True
+        return True
+
+    def _group(self, key: Any, line: int) -> _Group:
+        group = self.groups.get(key)
+        if group is None:
+            tangent_dims = len(self.layout.tangents) if self.layout.tangents is not None else None
+            group = self.groups[key] = _Group(line, len(self.layout.coords), tangent_dims)
+        return group
+
+    def _feed_lines(self, text: str, first_line: int) -> None:
+        for number, line in _content_lines(text, first_line):
+            if line is None:
+                if self.block_has_rows:
+                    self.block += 1
+                    self.block_has_rows = False
                 continue
-        fields = _split(line, delimiter)
+            if self.layout is None:
+                self.delimiter = detect_delimiter(line)
+                fields = _split(line, self.delimiter)
+                header = _is_header([_decimal_point(field, self.delimiter) for field in fields])
+                self.layout = _Layout(fields, header, self.hermite, number)
+                if header:
+                    continue
+            self._row(_split(line, self.delimiter), number)
+        for group in self.groups.values():
+            group.flush()
+
+    def _row(self, fields: list[str], number: int) -> None:
+        layout = self.layout
         if len(fields) != layout.width:
             raise DataError(f"expected {layout.width} fields, found {len(fields)}", line=number)
+        delimiter = self.delimiter
         values = [parse_number(_decimal_point(fields[column], delimiter), number, column + 1)
                   for column in layout.coords]
-        tangents = None
-        if layout.tangents is not None:
-            tangents = [parse_number(_decimal_point(fields[column], delimiter), number, column + 1)
-                        for column in layout.tangents]
         if layout.id_column is not None:
             key = fields[layout.id_column]
             if not key:
                 raise DataError("empty curve id", line=number, column=layout.id_column + 1)
         else:
-            key = block
-        rows = groups.get(key)
-        if rows is None:
-            rows = groups[key] = [number, [], []]
-        rows[1].append(values)
-        rows[2].append(tangents)
-        block_has_rows = True
-    if layout is None:
-        raise DataError("no points: the input is empty")
-    if not groups:
-        raise DataError("no points: the input has a header but no data rows")
-    curves = []
-    for key, (first_line, points, tangents) in groups.items():
-        curves.append(
-            ControlCurve(
-                points=np.array(points, dtype=float),
-                tangents=None if layout.tangents is None else np.array(tangents, dtype=float),
-                curve_id=key if layout.id_column is not None else None,
-                line=first_line,
+            key = self.block
+        group = self._group(key, number)
+        group.pending_points.append(values)
+        if layout.tangents is not None:
+            group.pending_tangents.append(
+                [parse_number(_decimal_point(fields[column], delimiter), number, column + 1)
+                 for column in layout.tangents]
             )
-        )
-    return curves
+        self.block_has_rows = True
+
+    def finish(self) -> list[ControlCurve]:
+        if self.layout is None:
+            raise DataError("no points: the input is empty")
+        if not self.groups:
+            raise DataError("no points: the input has a header but no data rows")
+        curves = []
+        for key, group in self.groups.items():
+            group.flush()
+            curves.append(
+                ControlCurve(
+                    points=_settle(group.points),
+                    tangents=None if group.tangents is None else _settle(group.tangents),
+                    curve_id=key if self.layout.id_column is not None else None,
+                    line=group.first_line,
+                )
+            )
+        return curves
+
+
+def _settle(store: PointStore) -> np.ndarray | PointStore:
+    """A small store becomes a plain array; a spilled one stays on disk."""
+    return store if store.spilled else np.asarray(store)
+
+
+def parse_csv_blocks(blocks: Iterable[bytes], hermite: bool = False) -> list[ControlCurve]:
+    parser = CsvParser(hermite)
+    for raw in blocks:
+        parser.feed(raw)
+    return parser.finish()
+
+
+def parse_csv(text: str, hermite: bool = False) -> list[ControlCurve]:
+    """CSV-like text already in memory."""
+    return parse_csv_blocks(blocks_of(text.encode("utf-8")), hermite)
 
 
 # ---------------------------------------------------------------- JSON

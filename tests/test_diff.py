@@ -16,8 +16,9 @@ from spline_cli.cli import cli
 
 FORMATS = ("csv", "json", "svg")
 POINTS = "0 0\n1 2\n3 1\n4 4\n6 0\n"
-# The same points with the last one moved by one part in 10^12.
-POINTS_NUDGED = "0 0\n1 2\n3 1\n4 4\n6 0.000000000001\n"
+# The same points with the last one moved by one part in 10^12 (x, so that
+# the moved values are not 0: a relative tolerance of 0 allows nothing).
+POINTS_NUDGED = "0 0\n1 2\n3 1\n4 4\n6.000000000006 0\n"
 
 
 def run(*args: str, stdin: str | None = None, code: int = 0):
