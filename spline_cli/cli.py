@@ -10,7 +10,6 @@ import math
 import os
 import signal
 import sys
-import traceback
 
 import click
 
@@ -213,6 +212,8 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
         raise
     except Exception as error:  # an unforeseen failure is a bug, never a traceback
         if debug:
+            import traceback
+
             traceback.print_exc()
         click.echo(
             f"spline-cli: internal error: {type(error).__name__}: {error}"

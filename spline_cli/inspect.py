@@ -676,7 +676,7 @@ def format_text(info: CurveInfo) -> str:
     lines = [
         f"{info.source}: curve {info.label}",
         f"  type            {kind}",
-        f"  ends            {info.ends}{' (closed loop)' if info.closed else ''}",
+        f"  ends            {info.ends}",
         f"  control points  {info.control_points}",
         f"  segments        {info.segments}"
         f" ({info.sample_count} samples at {info.samples_per_segment} per segment)",
@@ -691,13 +691,17 @@ def format_text(info: CurveInfo) -> str:
         summary += f" ({len(info.joints)} joint{'s' if len(info.joints) > 1 else ''}"
         summary += "; C2 is the highest order measured)" if lowest == MAX_ORDER else ")"
         lines.append(f"  continuity      {summary}")
+        rows = []
         for group in _joint_groups(info.joints):
             first, last = group[0], group[-1]
             where = f"joint {first.index}" if len(group) == 1 else f"joints {first.index}-{last.index}"
             if first.closing:
                 where += " (closing)"
             t = f"t = {_g(first.t)}" if len(group) == 1 else f"t = {_g(first.t)} .. {_g(last.t)}"
-            lines.append(f"    {where:<16}{t:<22}{first.verdict}{_jump_note(group)}")
+            rows.append((where, t, f"{first.verdict}{_jump_note(group)}"))
+        where_width = max(16, *(len(row[0]) + 2 for row in rows))
+        t_width = max(22, *(len(row[1]) + 2 for row in rows))
+        lines += [f"    {where:<{where_width}}{t:<{t_width}}{verdict}" for where, t, verdict in rows]
     if info.inside_hull is not None:
         verdict = "yes" if info.inside_hull else "NO"
         lines.append(f"  convex hull     every sample inside the control points' hull: {verdict}")

@@ -82,9 +82,12 @@ class PiecewiseCubic:
         """Every segment at u = 0, 1/N, ..., (N-1)/N: shape (segments * N, dims),
         without the final end point."""
         u = np.arange(samples_per_segment) / samples_per_segment
-        c = self.coeffs[:, None, :, :]  # (S, 1, 4, D)
-        values = horner(c, u[None, :, None], 0)  # (S, N, D)
-        return values.reshape(-1, self.dims)
+        segments, dims = self.segment_count, self.dims
+        # Evaluate as (N, S*D): long inner loops for numpy, then reorder to
+        # segment-major rows.  The same scalar operations as ``horner``.
+        flat = np.ascontiguousarray(self.coeffs.transpose(1, 0, 2)).reshape(4, 1, segments * dims)
+        values = horner(flat.transpose(1, 0, 2), u[:, None], 0)  # (N, S*D)
+        return values.reshape(samples_per_segment, segments, dims).transpose(1, 0, 2).reshape(-1, dims)
 
 
 def horner(c: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:

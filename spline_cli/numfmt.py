@@ -50,8 +50,18 @@ def format_rows(
     """Rows of numbers (n, dims) as ``prefix a<separator>b<row_end>`` each."""
     if values.shape[0] == 0:
         return b""
-    text = orjson.dumps(prepare(values, precision), option=_NUMPY)
-    body = text[2:-2]  # drop the outer "[[" and "]]"
+    values = prepare(values, precision)
+    if separator == b"," and row_end == b"\n" and not prefix:
+        # The common case without any search and replace: the numbers as one
+        # flat list "a,b,c,d", then every dims-th comma becomes a newline.
+        text = bytearray(orjson.dumps(values.reshape(-1), option=_NUMPY))
+        text[0:1] = b""
+        text[-1:] = b","
+        codes = np.frombuffer(text, dtype=np.uint8)
+        commas = np.flatnonzero(codes == 44)
+        codes[commas[values.shape[1] - 1 :: values.shape[1]]] = 10
+        return bytes(text)
+    body = orjson.dumps(values, option=_NUMPY)[2:-2]  # drop the outer "[[" and "]]"
     if separator != b",":
         body = body.replace(b",", separator)
         body = body.replace(b"]" + separator + b"[", row_end + prefix)

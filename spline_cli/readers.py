@@ -6,9 +6,7 @@ path, so the command can print one clear line.
 
 from __future__ import annotations
 
-import csv
 import io
-import json
 import math
 import os
 import re
@@ -221,6 +219,8 @@ def detect_delimiter(line: str) -> str | None:
 def _split(line: str, delimiter: str | None) -> list[str]:
     if delimiter is None:
         return line.split()
+    import csv  # only the line-by-line path needs it
+
     return [field.strip() for field in next(csv.reader([line], delimiter=delimiter))]
 
 
@@ -303,7 +303,16 @@ BLOCK_BYTES = 1 << 22
 #: Bytes that plain numeric rows are made of; a block of only these may take
 #: numpy's C parser.
 _NUMERIC_BYTES = b"0123456789eE+-. \t\r\n,;"
-_BLANK_LINE = re.compile(rb"(?:^|\n)[ \t\r]*\n")
+_SPACES_LINE = re.compile(rb"(?:^|\n)[ \t]*\r?\n")
+
+
+def _has_blank_line(raw: bytes) -> bool:
+    """Whether a block has an empty or whitespace-only line (a curve break)."""
+    if b"\n\n" in raw or b"\n\r\n" in raw or raw.startswith((b"\n", b"\r\n")):
+        return True
+    if raw[:1] in (b" ", b"\t") or b"\n " in raw or b"\n\t" in raw:
+        return _SPACES_LINE.search(raw) is not None
+    return False
 
 
 def iter_blocks(stream: BinaryIO, first: bytes = b"") -> Iterator[bytes]:
@@ -380,7 +389,7 @@ class CsvParser:
     def _feed_plain(self, raw: bytes, first_line: int) -> bool:
         """The fast path; False when the block needs the line-by-line parser."""
         layout = self.layout
-        if layout.id_column is not None or raw.translate(None, _NUMERIC_BYTES) or _BLANK_LINE.search(raw):
+        if layout.id_column is not None or raw.translate(None, _NUMERIC_BYTES) or _has_blank_line(raw):
             return False
         try:
             with warnings.catch_warnings():
@@ -493,6 +502,8 @@ def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
     """The three JSON shapes of SPEC section 5."""
     if len(text) > MAX_JSON_BYTES:
         raise DataError("JSON input is larger than 1 GiB; use CSV for data this large")
+    import json  # imported here: CSV conversions never need it
+
     try:
         document = json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as error:

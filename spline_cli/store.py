@@ -10,8 +10,6 @@ and ``np.asarray`` (which reads everything).
 
 from __future__ import annotations
 
-import tempfile
-
 import numpy as np
 
 #: Rows kept in memory before a store spills to a temporary file.
@@ -44,6 +42,8 @@ class PointStore:
 
     def _spill(self) -> None:
         if self._file is None:
+            import tempfile
+
             self._file = tempfile.TemporaryFile(prefix="spline-cli-")
         self._file.seek(0, 2)
         for part in self._parts:

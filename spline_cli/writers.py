@@ -121,6 +121,37 @@ def _bounds(
     return float(low[0]), float(low[1]), float(high[0]), float(high[1])
 
 
+def _no_network(*args: Any, **kwargs: Any) -> None:
+    raise OSError("spline-cli does not fetch anything from the network")
+
+
+def import_svgwrite():
+    """Import svgwrite without its ``urllib.request`` import.
+
+    svgwrite uses urlopen only to embed web fonts, which spline-cli never
+    does; importing urllib.request (and http, email, ...) is half of
+    svgwrite's start-up cost.  A stand-in whose urlopen refuses is seen by
+    svgwrite instead, which also guarantees that writing SVG cannot touch the
+    network.
+    """
+    import sys
+    import types
+
+    if "svgwrite" in sys.modules or "urllib.request" in sys.modules:
+        import svgwrite
+
+        return svgwrite
+    stand_in = types.ModuleType("urllib.request")
+    stand_in.urlopen = _no_network
+    sys.modules["urllib.request"] = stand_in
+    try:
+        import svgwrite
+    finally:
+        if sys.modules.get("urllib.request") is stand_in:
+            del sys.modules["urllib.request"]
+    return svgwrite
+
+
 def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions | None = None) -> None:
     """A standalone SVG 1.1 document, one <polyline> per curve carrying the
     curve's own coordinates; the view is fitted only through viewBox (and
@@ -130,7 +161,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     svgwrite builds the document around placeholders; the point lists are
     streamed into them as text, never held in svgwrite's element tree.
     """
-    import svgwrite
+    svgwrite = import_svgwrite()
     from svgwrite.base import BaseElement
     from svgwrite.shapes import Polyline
 
