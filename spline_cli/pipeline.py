@@ -134,8 +134,7 @@ def sample_curves(
                 )
             blocks = _located(curve, context, curve_plan, samples, options.chunk_segments)
             if total <= EAGER_SAMPLES:
-                points = np.concatenate(list(blocks()))
-                blocks = (lambda points: lambda: iter((points,)))(points)
+                blocks = _already_sampled(np.concatenate(list(blocks())))
         except DataError as error:
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
@@ -148,6 +147,10 @@ def sample_curves(
             source=curves[0].source,
         )
     return sampled
+
+
+def _already_sampled(points: np.ndarray):
+    return lambda: iter((points,))
 
 
 def _located(curve: ControlCurve, context: str, curve_plan, samples: int, chunk_segments: int):
