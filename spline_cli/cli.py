@@ -140,6 +140,8 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
               help="Output file; '-' or none is standard output.")
 @click.option("--out-dir", type=click.Path(file_okay=False),
               help="Write one output per input into this directory, named after the input.")
+@click.option("-j", "--jobs", type=click.IntRange(min=0), default=0,
+              help="With --out-dir: convert this many files at a time (default 0: one per CPU core).")
 @click.option("--precision", type=click.IntRange(0, 17),
               help="Round to this many digits after the decimal point (default: exact round trip).")
 @click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay).")
@@ -153,7 +155,7 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
 def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format,
-            output_format, output, out_dir, precision, y_up, show, max_samples, chunk_segments, quiet,
+            output_format, output, out_dir, jobs, precision, y_up, show, max_samples, chunk_segments, quiet,
             debug) -> None:
     """Convert control points in INPUT files (or stdin) into a spline.
 
@@ -194,13 +196,15 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
         )
         warn = _warn(quiet)
         if out_dir is not None:
-            failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn)
+            failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn, jobs)
             if failures:
                 sys.exit(EXIT_DATA)
             return
         _check_not_an_input(output, inputs)
         fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
-        _convert_to(inputs, output, input_format, fmt, options, warn)
+        from .pipeline import convert as run_conversion
+
+        run_conversion(inputs, output, input_format, fmt, options, warn)
     except DataError as error:
         _fail(str(error), EXIT_DATA)
     except KeyboardInterrupt:
@@ -231,17 +235,7 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
             raise click.UsageError(f"the output {output!r} is also an input: refusing to overwrite it")
 
 
-def _convert_to(inputs, output, input_format, fmt, options, warn) -> None:
-    from .output import atomic_output
-    from .pipeline import read_all, sample_curves, write_sampled
-
-    curves = read_all(inputs, input_format, options, warn)
-    sampled = sample_curves(curves, options, warn)
-    with atomic_output(output) as stream:
-        write_sampled(stream, sampled, fmt, options)
-
-
-def _convert_each(inputs, out_dir, input_format, fmt, options, warn) -> int:
+def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs) -> int:
     """One output per input; a bad input is reported and the rest go on."""
     from .errors import DataError
 
@@ -259,11 +253,14 @@ def _convert_each(inputs, out_dir, input_format, fmt, options, warn) -> int:
         os.makedirs(out_dir, exist_ok=True)
     except OSError as error:
         raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
+    from .pipeline import available_cores, convert_batch
+
     failures = 0
-    for path, target in targets.items():
-        try:
-            _convert_to([path], target, input_format, fmt, options, warn)
-        except DataError as error:
+    pairs = list(targets.items())
+    for _path, error, messages in convert_batch(pairs, input_format, fmt, options, jobs or available_cores()):
+        for message in messages:
+            warn(message)
+        if error is not None:
             click.echo(f"spline-cli: error: {error}", err=True)
             failures += 1
     return failures

@@ -52,8 +52,9 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
     try:
         with os.fdopen(handle, "wb") as stream:
             yield stream
+            # No fsync: the rename makes a failed or interrupted run harmless;
+            # flushing every file to the disk would only cost time in batches.
             stream.flush()
-            os.fsync(stream.fileno())
         try:
             mode = os.stat(target).st_mode & 0o7777
         except OSError:

@@ -12,7 +12,7 @@ options, which win over the defaults.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
 
@@ -188,3 +188,63 @@ def read_all(
     for path in inputs:
         curves.extend(read_curves(path, fmt, hermite=hermite, warn=warn))
     return curves
+
+
+def convert(
+    inputs: list[str],
+    output: str | None,
+    input_format: str | None,
+    fmt: str,
+    options: ConvertOptions,
+    warn: Callable[[str], None] = lambda message: None,
+) -> None:
+    """Read every input, build and sample every curve, write one output
+    (``None`` or ``-``: standard output) atomically."""
+    from .output import atomic_output
+
+    curves = read_all(inputs, input_format, options, warn)
+    sampled = sample_curves(curves, options, warn)
+    with atomic_output(output) as stream:
+        write_sampled(stream, sampled, fmt, options)
+
+
+def convert_one(job: tuple[str, str, str | None, str, ConvertOptions]) -> tuple[str | None, list[str]]:
+    """One input to one output: (the error message or None, the warnings)."""
+    path, target, input_format, fmt, options = job
+    messages: list[str] = []
+    try:
+        convert([path], target, input_format, fmt, options, messages.append)
+    except DataError as error:
+        return str(error), messages
+    return None, messages
+
+
+def available_cores() -> int:
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def convert_batch(
+    pairs: list[tuple[str, str]], input_format: str | None, fmt: str, options: ConvertOptions, jobs: int
+) -> Iterator[tuple[str, str | None, list[str]]]:
+    """Convert each (input, output) pair; yields (input, error, warnings) in
+    input order.  With jobs > 1 the files are spread over worker processes
+    (a bad file does not stop the others)."""
+    work = [(path, target, input_format, fmt, options) for path, target in pairs]
+    workers = min(jobs, len(work))
+    if workers <= 1:
+        for job in work:
+            yield (job[0], *convert_one(job))
+        return
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    chunk = max(1, len(work) // (workers * 8))
+    context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else None)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        for job, (error, messages) in zip(work, pool.map(convert_one, work, chunksize=chunk), strict=True):
+            yield job[0], error, messages
