@@ -465,7 +465,7 @@ def test_out_dir_failure_leaves_that_inputs_existing_output_alone(workdir):
       " (use another --ends)"),
      (["--samples", "0"], b"0 0\n1 1\n", 2, "Error: Invalid value for '-n' / '--samples': 0 is not in the range x>=1."),
      (["--tension", "nan"], b"0 0\n1 1\n", 2, "Error: Invalid value for '--tension': 'nan' is not a finite number"),
-     (["--bogus"], b"0 0\n1 1\n", 2, "Error: No such option '--bogus'.")],
+     (["--qqqqqqqq"], b"0 0\n1 1\n", 2, "Error: No such option '--qqqqqqqq'.")],
     ids=["missing-file", "non-numeric", "nan", "json-shape", "too-few", "no-tangents", "polynomial-closed",
          "samples-0", "tension-nan", "unknown-option"],
 )
