@@ -381,6 +381,13 @@ def inside_convex_hull(samples: np.ndarray, control: np.ndarray, tolerance: floa
     """
     samples = np.asarray(samples, dtype=float)
     control = np.unique(np.asarray(control, dtype=float), axis=0)
+    # Centre and scale to about [-1, 1]: no overflow for huge coordinates.
+    low, high = control.min(axis=0), control.max(axis=0)
+    centre = low / 2.0 + high / 2.0
+    scale = float(np.max(high / 2.0 - low / 2.0))
+    if not scale > 0.0:
+        scale = float(max(np.max(np.abs(centre)), 1.0))
+    samples, control, tolerance = (samples - centre) / scale, (control - centre) / scale, tolerance / scale
     if control.shape[1] == 2:
         return _inside_hull_2d(samples, control, tolerance)
     return _inside_hull_nnls(samples, control, tolerance)

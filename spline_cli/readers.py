@@ -32,6 +32,7 @@ CURVE_KEYS = {"points", "tangents", "id", *CURVE_OPTION_KEYS}
 DECIMAL_COMMA = re.compile(r"[+-]?(\d+,\d*|,\d+)([eE][+-]?\d+)?")
 #: Larger JSON is refused with a clear message (CSV has no such limit).
 MAX_JSON_BYTES = 1 << 30
+JSON_TOO_LARGE = "JSON input is larger than 1 GiB; use CSV for data this large"
 
 Warn = Callable[[str], None]
 
@@ -106,7 +107,9 @@ def read_curves(
         first = reading.read(FIRST_BLOCK_BYTES)
         fmt = fmt or detect_format(None if path == "-" else path, first)
         if fmt == "json":
-            return parse_bytes(first + reading.read(), name, "json", hermite, warn)
+            # one byte past the limit is enough to refuse it: memory stays bounded
+            rest = reading.read(max(0, MAX_JSON_BYTES + 1 - len(first)))
+            return parse_bytes(first + rest, name, "json", hermite, warn)
         try:
             curves = parse_csv_blocks(iter_blocks(reading, first), hermite)
         except DataError as error:
@@ -130,6 +133,8 @@ def parse_bytes(
     fmt = fmt or detect_format(path_for_format, data)
     try:
         if fmt == "json":
+            if len(data) > MAX_JSON_BYTES:
+                raise DataError(JSON_TOO_LARGE)
             curves = parse_json(decode_text(data), warn)
         else:
             curves = parse_csv_blocks(blocks_of(data), hermite)
@@ -501,7 +506,7 @@ def _reject_constant(name: str) -> float:
 def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
     """The three JSON shapes of SPEC section 5."""
     if len(text) > MAX_JSON_BYTES:
-        raise DataError("JSON input is larger than 1 GiB; use CSV for data this large")
+        raise DataError(JSON_TOO_LARGE)
     import json  # imported here: CSV conversions never need it
 
     try:
@@ -584,6 +589,16 @@ def _as_float(number: int | float) -> float:
         return math.inf
 
 
+def _check_text(text: str, where: str) -> None:
+    """JSON's \\ud800 escapes can spell a lone surrogate, which is not text:
+    no UTF-8 writer can encode it."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError as error:
+        code = ord(text[error.start])
+        raise DataError(f"{where}: not valid Unicode text (a lone surrogate \\u{code:04x})") from None
+
+
 def _json_curve(item: dict, prefix: str, warn: Warn) -> ControlCurve:
     if "points" not in item:
         raise DataError(f'{prefix or "object"}: missing "points"'.replace(".:", ":"))
@@ -603,4 +618,8 @@ def _json_curve(item: dict, prefix: str, warn: Warn) -> ControlCurve:
     curve_id = item.get("id")
     if curve_id is not None and not isinstance(curve_id, (str, int, float)) or isinstance(curve_id, bool):
         raise DataError(f"{prefix}id: expected a string or a number, got {_kind(curve_id)}")
+    if isinstance(curve_id, float) and not math.isfinite(curve_id):  # 1e400: no writer can show it
+        raise DataError(f"{prefix}id: number out of range for double precision")
+    if isinstance(curve_id, str):
+        _check_text(curve_id, prefix + "id")
     return ControlCurve(points=points, tangents=tangents, curve_id=curve_id, options=options)

@@ -6,14 +6,14 @@ about which spline made the samples.
 
 from __future__ import annotations
 
-import itertools
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, BinaryIO
 
 import numpy as np
 
+from .errors import DataError
 from .numfmt import format_number, format_rows, prepare
 from .readers import coordinate_names
 
@@ -102,23 +102,83 @@ class SvgOptions:
     pixels: int = 800
 
 
-def _bounds(
-    curves: list[SampledCurve], include_control: bool, precision: int | None
-) -> tuple[float, float, float, float]:
-    """x0, y0, x1, y1 of what is drawn: the coordinates as written (rounded)."""
-    lows, highs = [], []
-    for curve in curves:
-        arrays = (block[:, :2] for block in curve.chunks())
-        if include_control:
-            arrays = itertools.chain(arrays, [np.asarray(curve.control)[:, :2]])
-        for array in arrays:
-            array = prepare(array, precision)
-            if array.shape[0]:
-                lows.append(array.min(axis=0))
-                highs.append(array.max(axis=0))
-    low = np.min(lows, axis=0)
-    high = np.max(highs, axis=0)
-    return float(low[0]), float(low[1]), float(high[0]), float(high[1])
+def _rows_of(points: Any, rows: int = 1 << 16) -> Iterator[np.ndarray]:
+    """An array or PointStore in blocks of rows."""
+    for start in range(0, len(points), rows):
+        yield np.asarray(points[start : start + rows], dtype=float)
+
+
+class _PointText:
+    """The point lists of an SVG, formatted once ("x,y" a line) into a spool
+    (memory while small, then a temporary file) while their bounds are taken
+    from the same numbers; the document is written around them afterwards,
+    since its viewBox comes first."""
+
+    def __init__(self, precision: int | None) -> None:
+        import tempfile
+
+        self.precision = precision
+        self.spool = tempfile.SpooledTemporaryFile(max_size=1 << 23)
+        self.spans: list[tuple[int, int]] = []
+        self.lows: list[np.ndarray] = []
+        self.highs: list[np.ndarray] = []
+
+    def add(self, blocks: Iterable[np.ndarray], bounded: bool = True) -> int:
+        """Format one point list; returns its index."""
+        start = self.spool.tell()
+        for block in blocks:
+            xy = prepare(block[:, :2], self.precision)
+            if bounded and xy.shape[0]:
+                # per column: numpy reduces a long strided column far faster
+                # than an (n, 2) array along axis 0
+                self.lows.append(np.array([xy[:, 0].min(), xy[:, 1].min()]))
+                self.highs.append(np.array([xy[:, 0].max(), xy[:, 1].max()]))
+            self.spool.write(format_rows(xy, None, row_end=b"\n"))
+        end = self.spool.tell()
+        self.spans.append((start, max(start, end - 1)))  # without the last newline
+        return len(self.spans) - 1
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """x0, y0, x1, y1 of what is drawn: the coordinates as written."""
+        low, high = np.min(self.lows, axis=0), np.max(self.highs, axis=0)
+        return float(low[0]), float(low[1]), float(high[0]), float(high[1])
+
+    def copy(self, index: int, stream: BinaryIO) -> None:
+        start, end = self.spans[index]
+        if self._copy_in_kernel(start, end, stream):
+            return
+        self.spool.seek(start)
+        remaining = end - start
+        while remaining > 0:
+            data = self.spool.read(min(remaining, 1 << 22))
+            stream.write(data)
+            remaining -= len(data)
+
+    def _copy_in_kernel(self, start: int, end: int, stream: BinaryIO) -> bool:
+        """Large spools are files: let the kernel copy them (os.sendfile)."""
+        import os
+
+        if end - start < 1 << 24 or not getattr(self.spool, "_rolled", False) or not hasattr(os, "sendfile"):
+            return False
+        try:
+            target = stream.fileno()
+        except (AttributeError, OSError, ValueError):
+            return False
+        self.spool.flush()
+        stream.flush()
+        source = self.spool.fileno()
+        offset = start
+        try:
+            while offset < end:
+                sent = os.sendfile(target, source, offset, end - offset)
+                if sent == 0:
+                    raise OSError("sendfile copied nothing")
+                offset += sent
+        except OSError:
+            if offset != start:
+                raise
+            return False
+        return True
 
 
 def _no_network(*args: Any, **kwargs: Any) -> None:
@@ -159,7 +219,8 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     projection.
 
     svgwrite builds the document around placeholders; the point lists are
-    streamed into them as text, never held in svgwrite's element tree.
+    formatted once into a spool and copied into them, never held in
+    svgwrite's element tree.
     """
     svgwrite = import_svgwrite()
     from svgwrite.base import BaseElement
@@ -169,15 +230,24 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     # --precision rounds the coordinates only: the view, line widths and radii
     # keep full precision (a stroke of 0.0067 must not become 0.0).
     fmt = format_number
-    x0, y0, x1, y1 = _bounds(curves, bool(options.show), options.precision)
+    text = _PointText(options.precision)
+    curve_text = [text.add(curve.chunks()) for curve in curves]
+    control_text = []
+    if options.show:  # the control points are drawn, so the view must hold them
+        control_text = [text.add(_rows_of(curve.control)) for curve in curves]
+    x0, y0, x1, y1 = text.bounds()
     extent = max(x1 - x0, y1 - y0)
     if not np.isfinite(extent) or extent <= 0.0:
         extent = max(1.0, abs(x0), abs(y0)) if extent == 0.0 else 1.0
     margin = extent * 0.05
     view = (x0 - margin, y0 - margin, (x1 - x0) + 2 * margin, (y1 - y0) + 2 * margin)
+    if not np.isfinite([*view, y0 + y1 if options.y_up else 0.0]).all():
+        # never "inf" or "null" in a viewBox or transform
+        raise DataError("the drawing is too large for SVG: its view box leaves the range of double precision"
+                        " numbers (use --to csv or --to json)")
     largest = max(view[2], view[3])
-    width = max(1, round(options.pixels * view[2] / largest))
-    height = max(1, round(options.pixels * view[3] / largest))
+    width = max(1, round(options.pixels * (view[2] / largest)))  # 800 * 1e306 would overflow
+    height = max(1, round(options.pixels * (view[3] / largest)))
     stroke = extent / 300.0
 
     class StreamedPolyline(Polyline):
@@ -199,7 +269,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     if options.y_up:
         root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(y0 + y1)})")
         drawing.add(root)
-    streams: dict[str, Callable[[], Iterable[np.ndarray]]] = {}
+    streams: dict[str, int] = {}  # placeholder -> point list in ``text``
     # The placeholders must not occur in any curve's title (its label).
     marker = "@@"
     while any(marker in str(curve.label) for curve in curves):
@@ -207,7 +277,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
     for index, curve in enumerate(curves):
         token = f"{marker}points-{index}{marker}"
-        streams[token] = curve.chunks
+        streams[token] = curve_text[index]
         element = StreamedPolyline(
             token, class_="curve", stroke=PALETTE[index % len(PALETTE)], stroke_width=fmt(stroke)
         )
@@ -220,7 +290,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
         )
         for index, curve in enumerate(curves):
             token = f"{marker}control-{index}{marker}"
-            streams[token] = lambda curve=curve: iter((np.asarray(curve.control),))
+            streams[token] = control_text[index]
             element = StreamedPolyline(token)
             if curve.closed:
                 element.elementname = "polygon"
@@ -238,14 +308,10 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     drawing.write(buffer, pretty=True, indent=1)
     document = buffer.getvalue()
     position = 0
-    for token, chunks in streams.items():
+    for token, index in streams.items():
         at = document.index(token, position)
         stream.write(document[position:at].encode())
-        pending = b""  # one point per line; the last newline is dropped
-        for block in chunks():
-            stream.write(pending)
-            pending = format_rows(np.ascontiguousarray(block[:, :2]), options.precision, row_end=b"\n")
-        stream.write(pending[:-1])
+        text.copy(index, stream)
         position = at + len(token)
     stream.write(document[position:].encode())
     if not document.endswith("\n"):
