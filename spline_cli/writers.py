@@ -185,30 +185,40 @@ def _no_network(*args: Any, **kwargs: Any) -> None:
     raise OSError("spline-cli does not fetch anything from the network")
 
 
-def import_svgwrite():
-    """Import svgwrite without its ``urllib.request`` import.
+def _validation_only(*args: Any, **kwargs: Any) -> bool:
+    raise RuntimeError("svgwrite's debug validation is not used by spline-cli")
 
-    svgwrite uses urlopen only to embed web fonts, which spline-cli never
-    does; importing urllib.request (and http, email, ...) is half of
-    svgwrite's start-up cost.  A stand-in whose urlopen refuses is seen by
-    svgwrite instead, which also guarantees that writing SVG cannot touch the
-    network.
+
+def import_svgwrite():
+    """Import svgwrite without the parts of its start-up spline-cli never uses.
+
+    svgwrite imports urllib.request (and http, email, ...) only to embed web
+    fonts, and compiles the regular expressions of svgwrite.data.svgparser
+    only for its debug-mode validation; together they are most of its
+    import time.  Stand-ins are seen while svgwrite is imported: their
+    functions refuse, which also guarantees that writing SVG cannot touch the
+    network.  Drawings are made with ``debug=False``, so svgwrite never calls
+    the validators.
     """
     import sys
     import types
 
-    if "svgwrite" in sys.modules or "urllib.request" in sys.modules:
-        import svgwrite
-
-        return svgwrite
-    stand_in = types.ModuleType("urllib.request")
-    stand_in.urlopen = _no_network
-    sys.modules["urllib.request"] = stand_in
+    if "svgwrite" in sys.modules:
+        return sys.modules["svgwrite"]
+    network = types.ModuleType("urllib.request")
+    network.urlopen = _no_network
+    parser = types.ModuleType("svgwrite.data.svgparser")
+    for name in ("is_valid_transferlist", "is_valid_pathdata", "is_valid_animation_timing"):
+        setattr(parser, name, _validation_only)
+    stand_ins = {"urllib.request": network, "svgwrite.data.svgparser": parser}
+    stand_ins = {name: module for name, module in stand_ins.items() if name not in sys.modules}
+    sys.modules.update(stand_ins)
     try:
         import svgwrite
     finally:
-        if sys.modules.get("urllib.request") is stand_in:
-            del sys.modules["urllib.request"]
+        for name, module in stand_ins.items():
+            if sys.modules.get(name) is module:
+                del sys.modules[name]
     return svgwrite
 
 
