@@ -322,15 +322,15 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
         raise DataError(f"unknown end policy {spec.ends!r}")
     points = curve.points
     n = len(points)
+    closed = spec.ends == "closed"
+    kind = spec.curve_type
+    if kind == "polynomial" and closed:  # before the count: more points would not help
+        raise DataError("polynomial cannot be closed: the direct approach has no loop (use another --ends)")
     needed = minimum_points(spec.curve_type, spec.ends)
     if n < needed:
         raise DataError(f"{spec.curve_type} with --ends {spec.ends} needs at least {needed} points, got {n}")
-    closed = spec.ends == "closed"
     total = segment_count(spec.curve_type, spec.ends, n)
-    kind = spec.curve_type
     if kind == "polynomial":
-        if closed:
-            raise DataError("polynomial cannot be closed: the direct approach has no loop (use another --ends)")
         points = np.asarray(points, dtype=float)
         return PolynomialPlan(BarycentricPolynomial(points.copy(), barycentric_weights(n)))
     pairs = Padding(0, 1, "loop") if closed else Padding()

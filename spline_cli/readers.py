@@ -176,6 +176,8 @@ def decode_block(raw: bytes, first_line: int = 1) -> str:
 def parse_number(field: str, line: int, column: int) -> float:
     """A finite float from one field, or a DataError at line:column."""
     try:
+        if "_" in field or not field.isascii():
+            raise ValueError  # float() takes 1_000 and Arabic-Indic digits; a data file must not
         value = float(field)
     except ValueError:
         shown = field if len(field) <= 40 else field[:37] + "..."
@@ -503,6 +505,12 @@ def _reject_constant(name: str) -> float:
     raise DataError(f"JSON has {name}, which is not a finite number")
 
 
+def _json_integer(digits: str) -> int | float:
+    """Python refuses to read integers of more than 4300 digits; those are
+    far beyond double range anyway, so they become inf (reported in place)."""
+    return int(digits) if len(digits) < 4000 else float(digits)
+
+
 def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
     """The three JSON shapes of SPEC section 5."""
     if len(text) > MAX_JSON_BYTES:
@@ -510,7 +518,7 @@ def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
     import json  # imported here: CSV conversions never need it
 
     try:
-        document = json.loads(text, parse_constant=_reject_constant)
+        document = json.loads(text, parse_constant=_reject_constant, parse_int=_json_integer)
     except json.JSONDecodeError as error:
         raise DataError(f"invalid JSON: {error.msg}", line=error.lineno, column=error.colno) from None
     except RecursionError:
