@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test golden lint clean bench
+.PHONY: demo test fuzz golden lint clean bench
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,16 +20,42 @@ demo: $(STAMP)
 test: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
+## fuzz: the property tests of issue 4 with many random examples (SPLINE_FUZZ_EXAMPLES each, default 5000)
+fuzz: $(STAMP)
+	SPLINE_FUZZ=1 OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -s tests/test_properties.py
+
 ## golden: regenerate tests/golden/ on purpose; review `git diff tests/golden` before committing
 golden: $(STAMP)
 	$(BIN)/python samples/run_cases.py tests/golden
 
-## bench: the benchmark of issue 3 (long: 1M and 10M points); writes bench/RESULTS.md
+## bench: the benchmark of issue 3 (long: 1M and 10M points); writes bench/RESULTS.md.
+## It measures spline-cli as users install it: a regular (not editable) install
+## in its own venv, with compiled bytecode.
+BENCH_VENV := bench/.venv
 bench: $(STAMP)
-	$(BIN)/python bench/run.py --write-results
+	rm -rf $(BENCH_VENV)
+	$(PYTHON) -m venv $(BENCH_VENV)
+	$(BENCH_VENV)/bin/pip install --quiet .
+	$(BENCH_VENV)/bin/python bench/run.py --write-results
 
 lint: $(STAMP)
 	$(BIN)/ruff check spline_cli tests samples
 
+## dist: build the sdist and the wheel into dist/ (python -m build) and check them (twine check)
+DEV_STAMP := $(VENV)/.installed-dev
+.PHONY: dist dist-test
+$(DEV_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[test,dev]'
+	touch $(DEV_STAMP)
+
+dist: $(DEV_STAMP)
+	rm -rf dist
+	$(BIN)/python -m build --outdir dist .
+	$(BIN)/twine check --strict dist/*
+
+## dist-test: install the built wheel into a fresh venv and run it (CI runs it after make test)
+dist-test: dist
+	PYTHON=$(PYTHON) bash tests/dist_check.sh dist
+
 clean:
-	rm -rf build $(VENV) *.egg-info
+	rm -rf build dist $(VENV) *.egg-info

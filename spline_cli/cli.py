@@ -14,9 +14,10 @@ import sys
 import click
 
 from . import __version__
+from .helptext import EXAMPLES
 
-CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
-END_POLICIES = ("open", "double", "clamped", "closed")
+CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear", "natural", "monotone")
+END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
 EXIT_DATA, EXIT_INTERNAL = 1, 3
 
@@ -52,7 +53,7 @@ class ShowList(click.ParamType):
     """Comma-separated overlay names."""
 
     name = "list"
-    choices = ("control", "points")
+    choices = ("control", "points", "tangents", "joints", "curvature")
 
     def convert(self, value, param, ctx):
         if isinstance(value, tuple):
@@ -64,12 +65,34 @@ class ShowList(click.ParamType):
         return names
 
 
-def _warn(quiet: bool):
+class Colour(click.ParamType):
+    """An SVG colour in a small safe grammar (spline_cli.colors)."""
+
+    name = "colour"
+
+    def convert(self, value, param, ctx):
+        from .colors import parse_color
+
+        try:
+            return parse_color(value)
+        except ValueError as error:
+            self.fail(str(error), param, ctx)
+
+
+def _warn(quiet: bool, progress=None):
     def warn(message: str) -> None:
         if not quiet:
-            click.echo(f"spline-cli: warning: {message}", err=True)
+            _say(f"spline-cli: warning: {message}", progress)
 
     return warn
+
+
+def _say(text: str, progress=None) -> None:
+    """A line on stderr, stepping around a progress bar being drawn there."""
+    if progress is not None and progress.active:
+        progress.message(text)
+    else:
+        click.echo(text, err=True)
 
 
 def _fail(message: str, code: int) -> None:
@@ -82,33 +105,30 @@ def _on_signal(number, frame):
     raise KeyboardInterrupt
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"])
 @click.version_option(__version__, "-V", "--version", prog_name="spline-cli")
 def cli() -> None:
     """Turn control points (CSV or JSON) into splines, written as sampled
     CSV / JSON or as an SVG drawing.
 
-    \b
-    Examples:
-      seq 0 9 | awk '{print $1, sin($1)}' | spline-cli convert --to csv
-      spline-cli convert --out-dir build/ --to svg samples/*.csv
-      spline-cli convert pts.csv -o out.csv && cmp out.csv golden/out.csv
+    Each command's --help explains its options and ends with examples.
+    Shell completion: see the README (_SPLINE_CLI_COMPLETE=bash_source).
     """
 
 
 #: The options that say which curve to build, shared by convert and info.
 CURVE_OPTIONS = (
     click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal",
-                 show_default=True, help="Curve type (see below)."),
+                 show_default=True, help="Curve type (listed in spline-cli convert --help)."),
     click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
                  help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
     click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
                  help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
     click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
-                 help="End policy (see below)."),
+                 help="End policy (listed in spline-cli convert --help)."),
     click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
                  help="Samples per segment N: a curve of S segments gives S*N+1 points."),
-    click.option("--from", "input_format", type=click.Choice(("csv", "json")),
+    click.option("--from", "input_format", type=click.Choice(("csv", "json", "svg", "geojson")),
                  help="Input format (default: from the extension, stdin is sniffed)."),
 )
 #: (setting, parameter) of the curve options a JSON curve may also set.
@@ -131,7 +151,7 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
     )
 
 
-@cli.command()
+@cli.command(epilog=EXAMPLES["convert"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
 @click.option("--to", "output_format", type=click.Choice(("csv", "svg", "json")),
@@ -145,34 +165,67 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 @click.option("--precision", type=click.IntRange(0, 17),
               help="Round to this many digits after the decimal point (default: exact round trip).")
 @click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay).")
-@click.option("--show", type=ShowList(), default="", metavar="control,points",
-              help="SVG: overlay the control polygon and/or the control points.")
+@click.option("--show", type=ShowList(), default="", metavar="control,points,tangents,joints,curvature",
+              help="SVG: overlay the control polygon, the control points, the tangent at each joint (arrows),"
+                   " the joints, and/or a curvature comb (the CAD fairness picture), comma-separated.")
+@click.option("--svg-style", type=click.Choice(("polyline", "path")), default="polyline", show_default=True,
+              help="SVG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
+                   " (polynomial curves, not piecewise cubic, stay polylines).")
+@click.option("--stroke", type=Colour(), help="SVG: one colour for every curve (default: a distinct colour each);"
+              " #rgb, #rrggbb, rgb(r,g,b) or a name.")
+@click.option("--stroke-width", type=FiniteFloat(0.0), help="SVG: curve line width in user units"
+              " (the data's units; default: the drawing's extent / 300).")
+@click.option("--width", type=click.IntRange(min=1), help="SVG: width in pixels (default: 800 for the longer side).")
+@click.option("--height", type=click.IntRange(min=1), help="SVG: height in pixels; with --width the view box"
+              " is widened about its centre to fill exactly that size.")
+@click.option("--background", type=Colour(), help="SVG: fill the view box with this colour (default: transparent).")
+@click.option("--spacing", type=FiniteFloat(0.0), metavar="D",
+              help="Sample at equal arc-length steps D along the whole curve, ending on its end point"
+                   " (not with -n).")
+@click.option("--tolerance", type=FiniteFloat(0.0), metavar="E",
+              help="Adaptive sampling: as few points as keep the polyline within E of the curve (not with -n).")
 @click.option("--max-samples", type=click.IntRange(min=1), default=1_000_000_000, show_default=True,
               help="Refuse a curve that would give more samples than this.")
 @click.option("--chunk-segments", type=click.IntRange(min=1), default=4096, hidden=True,
               help="Segments evaluated and written at a time (output does not depend on it).")
-@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
+@click.option("-q", "--quiet", is_flag=True, help="Do not print warnings (nor a progress bar).")
+@click.option("--progress/--no-progress", "show_progress", default=None,
+              help="Show a progress bar on stderr for work longer than a second"
+                   " (default: only when stderr is a terminal and the output is not).")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
 def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format,
             output_format, output, out_dir, jobs, precision, y_up, show, max_samples, chunk_segments, quiet,
-            debug) -> None:
+            show_progress, debug, svg_style, stroke, stroke_width, width, height, background, spacing,
+            tolerance) -> None:
     """Convert control points in INPUT files (or stdin) into a spline.
 
     \b
     Curve types (--type):
-      hermite      interpolating, C1: p_k, p_k+1 and tangents dx,dy from the input
-      cardinal     interpolating, C1: tangents s(p_k+1 - p_k-1), s=(1-t)/2
-      catmull-rom  interpolating, C1: knots |p_i+1 - p_i|^alpha
-      bspline      approximating, C2: uniform cubic, stays in the convex hull
-      polynomial   interpolating: the direct approach, one polynomial of degree n-1
-      linear       interpolating, C0: straight segments
+      hermite      interpolating, C1: p_k, p_k+1 and their tangents dx,dy from the input
+      cardinal     interpolating, C1: tangents s(p_k+1 - p_k-1), s = (1-t)/2, t = --tension
+      catmull-rom  interpolating, C1: knots spaced |p_i+1 - p_i|^alpha (--alpha)
+      bspline      approximating, C2: uniform cubic B-spline, stays in the convex hull
+      polynomial   interpolating, C-infinity: the direct approach, one polynomial of degree n-1
+      linear       interpolating, C0: straight segments from point to point
+      natural      interpolating, C2: the natural cubic spline (one global solve)
+      monotone     interpolating, C1 in x: Fritsch-Carlson (scipy's PCHIP), y(x)
+                   never overshoots the data; x must increase strictly
     \b
     End policies (--ends):
-      open     do not draw the final segments
-      double   double up the end points
-      clamped  start and end on the end points (bspline: triple them)
-      closed   loop the spline around
+      open     do not draw the final segments (only windows of four real points)
+      double   double up the end points: p_-1 = p_0, p_n = p_n-1
+      clamped  start and end on the end points: as double (bspline: triple them)
+      closed   loop the spline around: indices wrap modulo n (natural:
+               periodic; monotone cannot be closed)
+      zero     zero end tangents, as d3-shape's curveCardinal and
+               curveCatmullRom (cardinal, catmull-rom, natural, monotone)
+    natural and monotone go through every point with n-1 segments for open,
+    double and clamped alike (natural: zero second derivative at the ends;
+    monotone: scipy's PCHIP end slopes).
+    \b
+    Sampling: -n N per segment (S*N+1 points), or --spacing D (equal arc
+    length steps D), or --tolerance E (few points, polyline within E).
 
     Options given on the command line win over a JSON curve's own options.
     """
@@ -180,6 +233,7 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
 
     signal.signal(signal.SIGTERM, _on_signal)
     explicit = explicit_settings(ctx)
+    _check_sampling(spacing, tolerance, explicit)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
     inputs = list(inputs) or ["-"]
@@ -190,13 +244,21 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
             settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
             explicit=explicit,
             precision=precision,
-            svg=SvgOptions(y_up=y_up, show=show),
+            svg=SvgOptions(y_up=y_up, show=show, style=svg_style, stroke=stroke, stroke_width=stroke_width,
+                           width=width, height=height, background=background),
             max_samples=max_samples,
             chunk_segments=chunk_segments,
+            spacing=spacing,
+            tolerance=tolerance,
         )
-        warn = _warn(quiet)
+        from .progress import reporter, wanted
+
+        progress = reporter(wanted(show_progress, quiet, output_on_stdout=out_dir is None and output in (None, "-")))
+        warn = _warn(quiet, progress)
         if out_dir is not None:
-            failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn, jobs)
+            with progress:
+                failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn, jobs,
+                                         progress)
             if failures:
                 sys.exit(EXIT_DATA)
             return
@@ -204,7 +266,8 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
         fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
         from .pipeline import convert as run_conversion
 
-        run_conversion(inputs, output, input_format, fmt, options, warn)
+        with progress:
+            run_conversion(inputs, output, input_format, fmt, options, warn, progress)
     except DataError as error:
         _fail(str(error), EXIT_DATA)
     except KeyboardInterrupt:
@@ -227,6 +290,17 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
         sys.exit(EXIT_INTERNAL)
 
 
+def _check_sampling(spacing: float | None, tolerance: float | None, explicit: frozenset[str]) -> None:
+    """--samples, --spacing and --tolerance are three ways to sample: one at a time."""
+    for name, value in (("--spacing", spacing), ("--tolerance", tolerance)):
+        if value is not None and value <= 0.0:
+            raise click.BadParameter(f"{value!r} is not > 0", param_hint=f"'{name}'")
+    if spacing is not None and tolerance is not None:
+        raise click.UsageError("use either --spacing or --tolerance, not both")
+    if (spacing is not None or tolerance is not None) and "samples" in explicit:
+        raise click.UsageError("-n/--samples cannot be combined with --spacing or --tolerance")
+
+
 def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
     if output is None or output == "-" or not os.path.exists(output):
         return
@@ -235,7 +309,7 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
             raise click.UsageError(f"the output {output!r} is also an input: refusing to overwrite it")
 
 
-def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs) -> int:
+def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs, progress=None) -> int:
     """One output per input; a bad input is reported and the rest go on."""
     from .errors import DataError
 
@@ -254,14 +328,16 @@ def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs) -> in
     except OSError as error:
         raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
     from .pipeline import available_cores, convert_batch
+    from .progress import NO_PROGRESS
 
     failures = 0
     pairs = list(targets.items())
-    for _path, error, messages in convert_batch(pairs, input_format, fmt, options, jobs or available_cores()):
+    batch = convert_batch(pairs, input_format, fmt, options, jobs or available_cores(), progress or NO_PROGRESS)
+    for _path, error, messages in batch:
         for message in messages:
             warn(message)
         if error is not None:
-            click.echo(f"spline-cli: error: {error}", err=True)
+            _say(f"spline-cli: error: {error}", progress)
             failures += 1
     return failures
 

@@ -17,6 +17,7 @@ from contextlib import contextmanager
 import click
 
 from .cli import EXIT_DATA, EXIT_INTERNAL, FiniteFloat, _fail, _warn, curve_options, explicit_settings
+from .helptext import EXAMPLES
 
 EXIT_DIFFERENT = 1
 
@@ -48,7 +49,7 @@ def _exit_codes(debug: bool) -> Iterator[None]:
         sys.exit(EXIT_INTERNAL)
 
 
-@click.command()
+@click.command(epilog=EXAMPLES["diff"])
 @click.argument("expected", type=click.Path(dir_okay=True, allow_dash=True))
 @click.argument("actual", type=click.Path(dir_okay=True, allow_dash=True))
 @click.option("--rtol", type=FiniteFloat(0.0), default=0.0, show_default=True,
@@ -69,11 +70,6 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
     files differ (values, curve counts, ids, columns or row counts) or one
     cannot be read, 2 for bad usage.  A difference is reported with its
     curve, row, column and both values, then the largest deviation.
-
-    \b
-    Example (a golden check in CI):
-      spline-cli convert pts.csv -o out.csv
-      spline-cli diff golden/pts.csv out.csv --rtol 1e-12
     """
     if expected == "-" and actual == "-":
         raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
@@ -91,7 +87,7 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
         sys.exit(EXIT_DIFFERENT)
 
 
-@click.command()
+@click.command(epilog=EXAMPLES["info"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
 @click.option("--json", "as_json", is_flag=True, help="Write the report as JSON (for machines).")

@@ -24,12 +24,15 @@ from typing import Any
 
 import numpy as np
 
+from . import families
 from .basis import BSPLINE_SCALE, M_BSpline, M_Cardinal, M_Hermite, apply_basis, cardinal_scale
 from .errors import DataError
 from .model import BarycentricPolynomial, ControlCurve, PiecewiseCubic
 
-CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
-END_POLICIES = ("open", "double", "clamped", "closed")
+CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear", "natural", "monotone")
+END_POLICIES = ("open", "double", "clamped", "closed", "zero")
+#: Types for which --ends zero (zero end tangents, as d3-shape) is defined.
+ZERO_END_TYPES = ("cardinal", "catmull-rom", "natural", "monotone")
 #: Above this many points the direct approach warns that it oscillates.
 POLYNOMIAL_WARN_POINTS = 20
 
@@ -77,8 +80,11 @@ class Padding:
 
     before / after: rows added in front of p_0 and after p_{n-1};
     mode: ``loop`` (indices modulo n: "loop the spline around"), ``repeat``
-    ("double up end points", tripled for a clamped B-spline), or ``reflect``
-    (a phantom point 2 p_0 - p_1 through each end point).
+    ("double up end points", tripled for a clamped B-spline), ``reflect``
+    (a phantom point 2 p_0 - p_1 through each end point), or ``mirror``
+    (p_{-1} = p_1, p_n = p_{n-2}: the tangent s (p_1 - p_{-1}) at p_0 is
+    zero, d3-shape's end treatment; also for Catmull-Rom, where the mirrored
+    knot interval equals the real one).
     """
 
     before: int = 0
@@ -105,12 +111,22 @@ class Padding:
         for index in indices:
             if self.mode == "loop":
                 rows.append(np.asarray(points[index % n], dtype=float))
+            elif self.mode == "mirror":  # p_{-1} = p_1, p_n = p_{n-2}: zero end tangents
+                rows.append(np.asarray(points[-index if index < 0 else 2 * (n - 1) - index], dtype=float))
             elif self.mode == "reflect":
                 end, inner = (0, 1) if index < 0 else (n - 1, n - 2)
-                rows.append(2.0 * np.asarray(points[end], dtype=float) - np.asarray(points[inner], dtype=float))
+                rows.append(_reflect(np.asarray(points[end], dtype=float), np.asarray(points[inner], dtype=float)))
             else:
                 rows.append(np.asarray(points[0 if index < 0 else n - 1], dtype=float))
         return np.array(rows).reshape(-1, dims)
+
+
+def _reflect(end: np.ndarray, inner: np.ndarray) -> np.ndarray:
+    """The phantom point 2 end - inner.  Near the top of double range 2 end
+    overflows where end + (end - inner) does not (coincident points there)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        phantom = 2.0 * end - inner
+        return np.where(np.isfinite(phantom), phantom, end + (end - inner))
 
 
 def window_padding(ends: str, repeat: int = 1, reflect: bool = False) -> Padding:
@@ -119,6 +135,8 @@ def window_padding(ends: str, repeat: int = 1, reflect: bool = False) -> Padding
         return Padding()
     if ends == "closed":
         return Padding(1, 2, "loop")
+    if ends == "zero":
+        return Padding(1, 1, "mirror")
     if reflect:
         return Padding(1, 1, "reflect")
     return Padding(repeat, repeat, "repeat")
@@ -326,6 +344,13 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
     kind = spec.curve_type
     if kind == "polynomial" and closed:  # before the count: more points would not help
         raise DataError("polynomial cannot be closed: the direct approach has no loop (use another --ends)")
+    if kind == "monotone" and closed:
+        raise DataError("monotone cannot be closed: it is a function of x, which cannot loop (use another --ends)")
+    if spec.ends == "zero" and kind not in ZERO_END_TYPES:
+        raise DataError(
+            f"--ends zero (zero end tangents) applies to {', '.join(ZERO_END_TYPES)}, not {kind}"
+            + (" (it takes its tangents from the input)" if kind == "hermite" else "")
+        )
     needed = minimum_points(spec.curve_type, spec.ends)
     if n < needed:
         raise DataError(f"{spec.curve_type} with --ends {spec.ends} needs at least {needed} points, got {n}")
@@ -334,6 +359,15 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
         points = np.asarray(points, dtype=float)
         return PolynomialPlan(BarycentricPolynomial(points.copy(), barycentric_weights(n)))
     pairs = Padding(0, 1, "loop") if closed else Padding()
+    if kind == "natural":  # global: the tangents of the whole curve from one tridiagonal solve
+        points = np.asarray(points, dtype=float)
+        with np.errstate(all="ignore"):  # an overflow is reported when sampled
+            tangents = families.natural_tangents(points, spec.ends)
+        return LocalPlan(points, tangents, pairs, 2, hermite_pairs, total, closed)
+    if kind == "monotone":
+        families.check_increasing_x(np.asarray(points, dtype=float))
+        segments = families.monotone_segments(zero_ends=spec.ends == "zero")
+        return LocalPlan(points, None, Padding(1, 1, "repeat"), 4, segments, total, closed)
     if kind == "hermite":
         if curve.tangents is None:
             raise DataError('hermite needs tangents (dx, dy columns or a JSON "tangents" list)')

@@ -446,7 +446,7 @@ def report_lines(comparison: Comparison, expected_name: str, actual_name: str) -
         lines.append(f"  largest deviation: none (no values in common); {summary}")
     else:
         lines.append(
-            f"  largest deviation: {largest.deviation:.6g}{_relative(largest)} at {_where(largest)}"
+            f"  largest deviation: {largest.deviation!r}{_relative(largest)} at {_where(largest)}"
             f" (expected {largest.expected!r}, actual {largest.actual!r}); {summary}"
         )
     return lines

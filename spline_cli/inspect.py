@@ -45,7 +45,8 @@ ARC_LENGTH_RTOL = 1e-13
 #: Gauss-Legendre points per subinterval, and limits of the refinement.
 GAUSS_POINTS = 16
 MAX_REFINEMENTS = 48
-MAX_INTERVALS = 1 << 22
+MAX_INTERVALS = 1 << 21
+INTERVALS_PER_SEGMENT = 64
 #: Highest derivative order the continuity check measures (the lecture's C2).
 MAX_ORDER = 2
 #: Units in the last place allowed on top of the relative tolerance.
@@ -67,7 +68,8 @@ def _norms(vectors: np.ndarray) -> np.ndarray:
         rows = vectors[unsafe]
         scale = np.max(np.abs(rows), axis=-1) if rows.shape[-1] else np.zeros(rows.shape[:-1])
         safe = np.where((scale == 0.0) | ~np.isfinite(scale), 1.0, scale)
-        norms[unsafe] = scale * np.sqrt(np.sum((rows / safe[..., None]) ** 2, axis=-1))
+        with np.errstate(over="ignore", invalid="ignore"):
+            norms[unsafe] = scale * np.sqrt(np.sum((rows / safe[..., None]) ** 2, axis=-1))
     return norms
 
 
@@ -271,8 +273,10 @@ def _cubic_critical_points(coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return segment[valid], roots[valid]
 
 
-def _critical_points_by_bisection(curve: Piecewise, per_segment: int = 32, steps: int = 60):
-    """(segment, u) of sign changes of each coordinate's derivative on a grid."""
+def _critical_points_by_bisection(curve: Piecewise, per_segment: int = 32, steps: int = 36):
+    """(segment, u) of sign changes of each coordinate's derivative on a grid, bisected
+    to 2^-36 / per_segment (the value there is then exact to rounding: the
+    derivative vanishes)."""
     segments = curve.segment_count
     grid_segment = np.repeat(np.arange(segments), per_segment + 1)
     grid_u = np.tile(np.linspace(0.0, 1.0, per_segment + 1), segments)
@@ -344,6 +348,10 @@ def arc_length(curve: Piecewise, rtol: float = ARC_LENGTH_RTOL) -> ArcLength:
     segment = np.arange(segments)
     low, high = np.zeros(segments), np.ones(segments)
     coarse = rule(segment, low, high)
+    # Rounding noise (in a high-degree polynomial's P') never passes the test
+    # and would double the pending subintervals at every level: a budget of
+    # subintervals per segment stops it (the noise is then in ``error``).
+    budget = min(MAX_INTERVALS, INTERVALS_PER_SEGMENT * segments + 1024)
     used = segments
     for refinement in range(MAX_REFINEMENTS + 1):
         middle = 0.5 * (low + high)
@@ -352,7 +360,7 @@ def arc_length(curve: Piecewise, rtol: float = ARC_LENGTH_RTOL) -> ArcLength:
         difference = np.abs(fine - coarse)
         estimate = float(np.sum(lengths) + np.sum(fine))
         allowed = rtol * estimate * (high - low) / segments
-        last = refinement == MAX_REFINEMENTS or 2 * segment.size > MAX_INTERVALS
+        last = refinement == MAX_REFINEMENTS or 2 * segment.size > budget
         done = (difference <= allowed) | last | ~np.isfinite(fine)
         np.add.at(lengths, segment[done], fine[done])
         error += math.fsum(difference[done])
@@ -531,11 +539,16 @@ def inspect_curve(
     from .sampling import sample
 
     points = np.asarray(control.points, dtype=float)
-    low, high = bounding_box(curve)
-    scale = Scale.of(curve, low, high, points)
-    inside = None
-    if curve_type == "bspline":
-        inside = inside_convex_hull(sample(curve, samples_per_segment), points, scale.position_tolerance(tolerance))
+    # Overflow in a measurement shows as inf / null in the report, not as warnings.
+    with np.errstate(all="ignore"):
+        low, high = bounding_box(curve)
+        scale = Scale.of(curve, low, high, points)
+        inside = None
+        if curve_type == "bspline":
+            inside = inside_convex_hull(sample(curve, samples_per_segment), points,
+                                        scale.position_tolerance(tolerance))
+        length = arc_length(curve)
+        joints = joint_continuity(curve, scale, tolerance)
     return CurveInfo(
         label=label if label is not None else control.curve_id,
         source=control.source,
@@ -550,8 +563,8 @@ def inspect_curve(
         closed=curve.closed,
         low=low,
         high=high,
-        length=arc_length(curve),
-        joints=joint_continuity(curve, scale, tolerance),
+        length=length,
+        joints=joints,
         inside_hull=inside,
         tolerance=tolerance,
     )

@@ -21,7 +21,9 @@ import numpy as np
 from .curves import CURVE_TYPES, END_POLICIES, POLYNOMIAL_WARN_POINTS, CurveSpec, plan
 from .errors import DataError
 from .model import ControlCurve
+from .progress import NO_PROGRESS, NoProgress, describe_inputs
 from .readers import read_curves
+from .resample import resample
 from .sampling import CHUNK_SEGMENTS, sample_blocks
 from .writers import SampledCurve, SvgOptions, write_csv, write_json, write_svg
 
@@ -53,6 +55,9 @@ class ConvertOptions:
     svg: SvgOptions = field(default_factory=SvgOptions)
     max_samples: int = MAX_SAMPLES_DEFAULT
     chunk_segments: int = CHUNK_SEGMENTS
+    #: --spacing D / --tolerance E (spline_cli.resample) instead of the S*N+1 rule.
+    spacing: float | None = None
+    tolerance: float | None = None
 
 
 def _is_finite(number: int | float) -> bool:
@@ -119,7 +124,8 @@ def sample_curves(
         try:
             spec, samples = resolve(curve, options)
             curve_plan = plan(curve, spec)
-            total = curve_plan.segment_count * samples + 1
+            resampled = resample(curve_plan, options.spacing, options.tolerance, options.max_samples)
+            total = curve_plan.segment_count * samples + 1 if resampled is None else len(resampled)
             if total > options.max_samples:
                 raise DataError(
                     f"{total:,} samples would be written ({curve_plan.segment_count:,} segments x {samples});"
@@ -133,13 +139,16 @@ def sample_curves(
                     " consider --type cardinal"
                 )
             blocks = _located(curve, context, curve_plan, samples, options.chunk_segments)
-            if total <= EAGER_SAMPLES:
+            if resampled is not None:
+                blocks, samples = _already_sampled(resampled), None
+            elif total <= EAGER_SAMPLES:
                 blocks = _already_sampled(np.concatenate(list(blocks())))
         except DataError as error:
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
         label = curve.curve_id if curve.curve_id is not None else index
-        sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, spec.ends == "closed"))
+        sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, spec.ends == "closed", total,
+                                    plan=curve_plan, samples_per_segment=samples))
     dims = {curve.dims for curve in sampled}
     if len(dims) > 1:
         raise DataError(
@@ -197,13 +206,23 @@ def convert(
     fmt: str,
     options: ConvertOptions,
     warn: Callable[[str], None] = lambda message: None,
+    progress: NoProgress = NO_PROGRESS,
 ) -> None:
     """Read every input, build and sample every curve, write one output
-    (``None`` or ``-``: standard output) atomically."""
+    (``None`` or ``-``: standard output) atomically.  ``progress`` hears of
+    each stage and of every block of samples written (spline_cli.progress)."""
+    from dataclasses import replace
+
     from .output import atomic_output
 
+    progress.phase(describe_inputs(inputs))
     curves = read_all(inputs, input_format, options, warn)
+    progress.phase("building curves")
     sampled = sample_curves(curves, options, warn)
+    if progress.active:
+        total = sum(curve.count or 0 for curve in sampled)
+        progress.phase(f"writing {fmt}", total, "points")
+        sampled = [replace(curve, chunks=progress.counting(curve.chunks)) for curve in sampled]
     with atomic_output(output) as stream:
         write_sampled(stream, sampled, fmt, options)
 
@@ -229,16 +248,24 @@ def available_cores() -> int:
 
 
 def convert_batch(
-    pairs: list[tuple[str, str]], input_format: str | None, fmt: str, options: ConvertOptions, jobs: int
+    pairs: list[tuple[str, str]],
+    input_format: str | None,
+    fmt: str,
+    options: ConvertOptions,
+    jobs: int,
+    progress: NoProgress = NO_PROGRESS,
 ) -> Iterator[tuple[str, str | None, list[str]]]:
     """Convert each (input, output) pair; yields (input, error, warnings) in
     input order.  With jobs > 1 the files are spread over worker processes
-    (a bad file does not stop the others)."""
+    (a bad file does not stop the others).  ``progress`` counts the files done."""
     work = [(path, target, input_format, fmt, options) for path, target in pairs]
     workers = min(jobs, len(work))
+    progress.phase("converting", len(work), "files")
     if workers <= 1:
         for job in work:
-            yield (job[0], *convert_one(job))
+            outcome = convert_one(job)
+            progress.advance(1)
+            yield (job[0], *outcome)
         return
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
@@ -247,4 +274,5 @@ def convert_batch(
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else None)
     with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
         for job, (error, messages) in zip(work, pool.map(convert_one, work, chunksize=chunk), strict=True):
+            progress.advance(1)
             yield job[0], error, messages

@@ -23,6 +23,8 @@ from .store import PointStore
 STDIN_NAME = "<stdin>"
 CSV_EXTENSIONS = {".csv", ".tsv", ".tab", ".txt", ".dat", ".xy", ".xyz"}
 JSON_EXTENSIONS = {".json"}
+#: Formats read by spline_cli.shapes (whole documents, like JSON).
+SHAPE_EXTENSIONS = {".svg": "svg", ".geojson": "geojson"}
 COORDINATE_NAMES = ("x", "y", "z")
 TANGENT_NAMES = ("dx", "dy", "dz")
 ID_NAMES = ("curve", "id")
@@ -52,9 +54,13 @@ def detect_format(name: str | None, data: bytes) -> str:
         extension = os.path.splitext(name)[1].lower()
         if extension in JSON_EXTENSIONS:
             return "json"
+        if extension in SHAPE_EXTENSIONS:
+            return SHAPE_EXTENSIONS[extension]
         if extension in CSV_EXTENSIONS:
             return "csv"
     start = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1]
+    if start == b"<":  # <svg, <?xml, <!DOCTYPE; a GeoJSON object is sniffed as JSON, see parse_json
+        return "svg"
     return "json" if start in (b"[", b"{") else "csv"
 
 
@@ -106,10 +112,10 @@ def read_curves(
         reading = _Reading(name, stream)
         first = reading.read(FIRST_BLOCK_BYTES)
         fmt = fmt or detect_format(None if path == "-" else path, first)
-        if fmt == "json":
+        if fmt in ("json", "svg", "geojson"):
             # one byte past the limit is enough to refuse it: memory stays bounded
             rest = reading.read(max(0, MAX_JSON_BYTES + 1 - len(first)))
-            return parse_bytes(first + rest, name, "json", hermite, warn)
+            return parse_bytes(first + rest, name, fmt, hermite, warn)
         try:
             curves = parse_csv_blocks(iter_blocks(reading, first), hermite)
         except DataError as error:
@@ -136,6 +142,10 @@ def parse_bytes(
             if len(data) > MAX_JSON_BYTES:
                 raise DataError(JSON_TOO_LARGE)
             curves = parse_json(decode_text(data), warn)
+        elif fmt in ("svg", "geojson"):
+            from .shapes import parse_shapes
+
+            curves = parse_shapes(data, fmt, warn)
         else:
             curves = parse_csv_blocks(blocks_of(data), hermite)
     except DataError as error:
@@ -511,18 +521,23 @@ def _json_integer(digits: str) -> int | float:
     return int(digits) if len(digits) < 4000 else float(digits)
 
 
-def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
-    """The three JSON shapes of SPEC section 5."""
+def load_json(text: str) -> Any:
+    """A JSON document (also GeoJSON's); errors name the line and column."""
     if len(text) > MAX_JSON_BYTES:
         raise DataError(JSON_TOO_LARGE)
     import json  # imported here: CSV conversions never need it
 
     try:
-        document = json.loads(text, parse_constant=_reject_constant, parse_int=_json_integer)
+        return json.loads(text, parse_constant=_reject_constant, parse_int=_json_integer)
     except json.JSONDecodeError as error:
         raise DataError(f"invalid JSON: {error.msg}", line=error.lineno, column=error.colno) from None
     except RecursionError:
         raise DataError("JSON is nested too deeply") from None
+
+
+def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
+    """The three JSON shapes of SPEC section 5 (and GeoJSON, see shapes.py)."""
+    document = load_json(text)
     if isinstance(document, list):
         return [_json_curve({"points": document}, "", warn)]
     if isinstance(document, dict):
@@ -541,6 +556,10 @@ def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
             return curves
         if "points" in document:
             return [_json_curve(document, "", warn)]
+        from .shapes import GEOJSON_TYPES, geojson_curves
+
+        if document.get("type") in GEOJSON_TYPES:
+            return geojson_curves(document, warn)
         raise DataError('expected a list of points or an object with "points" or "curves"')
     raise DataError(f"expected a list of points or an object, got {_kind(document)}")
 

@@ -62,6 +62,7 @@ def sample_blocks(plan, samples_per_segment: int, chunk_segments: int = CHUNK_SE
         if first_row is None:
             first_row = block[:1]
         yield block
-    last = first_row if plan.closed else np.asarray(plan.end_point(), dtype=float)[None, :]
+    with np.errstate(all="ignore"):  # an overflow is reported by check_finite, never as a warning
+        last = first_row if plan.closed else np.asarray(plan.end_point(), dtype=float)[None, :]
     check_finite(last)
     yield last

@@ -32,6 +32,7 @@ from hypothesis import strategies as st
 from lxml import etree
 
 from spline_cli.cli import cli
+from spline_cli.readers import coordinate_names
 
 TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
 ENDS = ("open", "double", "clamped", "closed")
@@ -118,8 +119,10 @@ def check_valid_output(output: bytes, fmt: str) -> None:
     if fmt == "csv":
         lines = text.splitlines()
         header = lines[0].split(",")
-        assert header[-2:] == ["x", "y"] or header[-3:] == ["x", "y", "z"] or header[1:3] == ["x", "y"]
-        values = [float(field) for line in lines[1:] for field in line.split(",")[1 if header[0] == "curve" else 0:]]
+        several = header[0] == "curve"
+        names = header[1:] if several else header
+        assert names == coordinate_names(len(names)) and len(names) >= 2
+        values = [float(field) for line in lines[1:] for field in line.rsplit(",", len(names))[several:]]
         assert len(lines) > 2 and all(math.isfinite(value) for value in values)
     elif fmt == "json":
         document = json.loads(text)  # Infinity or NaN would be refused by the check below
@@ -207,7 +210,8 @@ JSON_NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.inte
                          st.sampled_from([1e308, -1e308, 5e-324, 0.0, -0.0]))
 JSON_ANY = st.recursive(
     st.one_of(st.none(), st.booleans(), JSON_NUMBERS, st.text(max_size=5)),
-    lambda children: st.one_of(st.lists(children, max_size=4), st.dictionaries(st.text(max_size=4), children, max_size=3)),
+    lambda children: st.one_of(st.lists(children, max_size=4),
+                               st.dictionaries(st.text(max_size=4), children, max_size=3)),
     max_leaves=12,
 )
 

@@ -1,0 +1,51 @@
+"""Worked examples that end each ``--help`` (issue 7): a pipeline, a batch and
+a golden check, as a user would type them.
+
+Every line that is not a ``#`` comment is a shell command; tests/test_help.py
+runs each one from the installed console script in a folder holding pts.csv,
+data/*.csv and golden/ (the outputs of default conversions), so an example
+that stops working fails the tests.  ``\\b`` keeps click from rewrapping them.
+"""
+
+from __future__ import annotations
+
+SINE = "seq 0 9 | awk '{print $1, sin($1)}'"
+
+EXAMPLES = {
+    "spline-cli": f"""\b
+Examples:
+  # a pipeline: a sine wave from seq and awk, smoothed into 4 points per segment
+  {SINE} | spline-cli convert -n 4 > sine.csv
+  # a batch: every CSV file in data/ drawn as a B-spline in out/<name>.svg
+  spline-cli convert --out-dir out/ --to svg --type bspline data/*.csv
+  # a golden check in CI: the same numbers as last time, or fail
+  spline-cli convert pts.csv -o out.csv && spline-cli diff golden/pts.csv out.csv
+""",
+    "convert": f"""\b
+Examples:
+  # a pipeline: the first rows of a smoothed sine wave
+  {SINE} | spline-cli convert --type catmull-rom -n 4 | head -n 3
+  # a batch: one SVG per input, with the control polygon drawn over the curve
+  spline-cli convert --out-dir out/ --to svg --show control,points data/*.csv
+  # a golden check: byte for byte (the output is deterministic)
+  spline-cli convert pts.csv -o out.csv && cmp out.csv golden/pts.csv
+""",
+    "diff": """\b
+Examples:
+  # a golden check in CI, exactly, then within a relative tolerance (a pipeline)
+  spline-cli convert pts.csv -o out.csv && spline-cli diff golden/pts.csv out.csv
+  spline-cli convert pts.csv | spline-cli diff golden/pts.csv - --rtol 1e-12
+  # a batch: every new drawing against its golden file
+  spline-cli convert --out-dir out/ --to svg data/*.csv
+  for f in out/*.svg; do spline-cli diff "golden/${f#out/}" "$f" || exit 1; done
+""",
+    "info": f"""\b
+Examples:
+  # a pipeline: how smooth is a B-spline through a sine wave?
+  {SINE} | spline-cli info --type bspline | grep continuity
+  # a batch: one JSON report for every file
+  spline-cli info --json data/*.csv > report.json
+  # a check in CI: fail unless the curve is C2 at every joint
+  spline-cli info pts.csv --type bspline | grep -q 'C2 at every joint'
+""",
+}

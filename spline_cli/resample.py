@@ -1,0 +1,246 @@
+"""Sampling beyond equal parameter steps (issue 6).
+
+- ``by_spacing``: samples at equal arc-length steps D along the whole curve
+  (a constant-speed animation path), from the start point to exactly the end
+  point; every step is D to 1e-6 D except the last, which is what remains.
+- ``by_tolerance``: adaptive sampling: per segment, as few points as the
+  greedy choice of the longest next chord allows, such that every point of
+  the curve lies within E of its chord (the polyline stays within E of the
+  true curve, measured on the polynomial pieces).
+
+Both work for every curve type through the common interface of
+``spline_cli.model`` (``segment_count``, ``evaluate(segment, u,
+derivative)``, ``end_point``, ``closed``) and hold the samples of one curve.
+Arc lengths come from ``inspect.arc_length`` (adaptive Gauss-Legendre on
+|P'(u)|), the one arc-length routine of the project.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import DataError
+from .inspect import _norms, arc_length
+from .model import BarycentricPolynomial, PiecewiseCubic
+
+Piecewise = PiecewiseCubic | BarycentricPolynomial
+
+#: Accuracy of every step of --spacing, relative to D (the issue asks 1e-6).
+SPACING_RTOL = 1e-9
+#: Newton iterations (each safeguarded by bisection) before giving up.
+MAX_NEWTON = 60
+#: Targets solved at a time (bounds the quadrature's memory).
+TARGET_BLOCK = 1 << 14
+#: Points at which a chord's distance to the curve is measured, and the
+#: share of E kept as a margin for the maximum falling between them.
+CHORD_PROBES = 65
+CHORD_MARGIN = 1e-3
+#: Bisection steps on the end of each chord (relative resolution 2^-steps).
+CHORD_BISECTIONS = 40
+
+
+@dataclass
+class SubPieces:
+    """Pieces [low_j, high_j] of segments segment_j of a curve, each as a
+    segment of its own over v in [0, 1]: lets ``arc_length`` measure partial
+    segment lengths, for either kind of curve."""
+
+    curve: Piecewise
+    segment: np.ndarray
+    low: np.ndarray
+    high: np.ndarray
+
+    @property
+    def segment_count(self) -> int:
+        return int(self.segment.shape[0])
+
+    def evaluate(self, piece: np.ndarray, v: np.ndarray, derivative: int = 0) -> np.ndarray:
+        piece = np.asarray(piece)
+        width = self.high[piece] - self.low[piece]
+        u = self.low[piece] + width * np.asarray(v, dtype=float)
+        values = self.curve.evaluate(self.segment[piece], u, derivative)
+        return values * (width**derivative)[:, None] if derivative else values
+
+
+def partial_lengths(curve: Piecewise, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Arc length of segment_j from u = 0 to u_j, for each j: (len(u),)."""
+    lengths = np.zeros(u.shape[0])
+    positive = u > 0.0
+    if positive.any():
+        pieces = SubPieces(curve, segment[positive], np.zeros(int(positive.sum())), u[positive])
+        lengths[positive] = arc_length(pieces).segments
+    return lengths
+
+
+def _end(curve: Piecewise, first: np.ndarray) -> np.ndarray:
+    if curve.closed:
+        return first
+    return np.asarray(curve.end_point, dtype=float)[None, :]
+
+
+def _check_count(count: int, max_samples: int | None, what: str) -> None:
+    if max_samples is not None and count > max_samples:
+        raise DataError(f"{count:,} samples would be written ({what}); raise --max-samples to allow it")
+
+
+def spacing_targets(total: float, spacing: float) -> np.ndarray:
+    """Arc lengths 0, D, 2D, ... below the total; the end point follows.
+
+    A remainder shorter than 1e-6 D is not a step of its own: the last
+    regular sample is dropped and the final step is D plus that remainder.
+    """
+    count = max(1, int(np.ceil(total / spacing - 1e-6))) if total > 0.0 else 1
+    return np.arange(count) * spacing
+
+
+def by_spacing(curve: Piecewise, spacing: float, max_samples: int | None = None) -> np.ndarray:
+    """Samples at equal arc-length steps ``spacing`` (D), then the end point: (m, dims)."""
+    segment, u = spacing_parameters(curve, spacing, max_samples)
+    with np.errstate(all="ignore"):
+        points = curve.evaluate(segment, u)
+    return np.concatenate([points, _end(curve, points[:1])])
+
+
+def spacing_parameters(curve: Piecewise, spacing: float,
+                       max_samples: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Segment and u of the samples at arc lengths 0, D, 2D, ... (without
+    the end point).
+
+    Each target arc length s = jD is found on its segment k by Newton's
+    method on L_k(u) - r = 0 (L_k: the length of segment k up to u, r the
+    target minus the lengths of the segments before; L_k' = |P_k'(u)|),
+    kept inside a bracket that bisection shrinks when Newton would leave it.
+    """
+    with np.errstate(all="ignore"):
+        lengths = arc_length(curve).segments
+    total = float(np.sum(lengths))
+    if not np.isfinite(total):
+        raise DataError("the curve's arc length is not finite (values too large)")
+    starts = np.concatenate([[0.0], np.cumsum(lengths)])
+    count = int(np.ceil(total / spacing - 1e-6)) + 1 if total > 0.0 else 2
+    _check_count(count, max_samples, f"arc length {total:.6g} in steps of {spacing:g}")
+    targets = spacing_targets(total, spacing)
+    # The segment of each target; zero-length segments are skipped ('right').
+    segment = np.clip(np.searchsorted(starts, targets, side="right") - 1, 0, curve.segment_count - 1)
+    u = np.empty(targets.shape[0])
+    for first in range(0, targets.shape[0], TARGET_BLOCK):
+        part = slice(first, first + TARGET_BLOCK)
+        u[part] = _invert(curve, segment[part], targets[part] - starts[segment[part]], lengths[segment[part]],
+                          spacing * SPACING_RTOL)
+    return segment, u
+
+
+def _invert(curve: Piecewise, segment: np.ndarray, remaining: np.ndarray, lengths: np.ndarray,
+            accuracy: float) -> np.ndarray:
+    """u with L_k(u) = remaining, to ``accuracy`` in length, per target."""
+    low, high = np.zeros(segment.shape[0]), np.ones(segment.shape[0])
+    with np.errstate(all="ignore"):
+        u = np.where(lengths > 0.0, np.clip(remaining / lengths, 0.0, 1.0), 0.0)
+    active = (remaining > 0.0) & (lengths > 0.0)
+    u[~active] = 0.0
+    for _ in range(MAX_NEWTON):
+        if not active.any():
+            break
+        index = np.flatnonzero(active)
+        with np.errstate(all="ignore"):
+            error = partial_lengths(curve, segment[index], u[index]) - remaining[index]
+            speed = _norms(curve.evaluate(segment[index], u[index], 1))
+        done = np.abs(error) <= accuracy
+        low[index] = np.where(error < 0.0, u[index], low[index])
+        high[index] = np.where(error > 0.0, u[index], high[index])
+        with np.errstate(all="ignore"):
+            step = u[index] - error / speed
+        inside = np.isfinite(step) & (step > low[index]) & (step < high[index])
+        step = np.where(inside, step, 0.5 * (low[index] + high[index]))
+        stuck = high[index] - low[index] <= 4.0 * np.finfo(float).eps
+        u[index] = np.where(done | stuck, u[index], step)
+        active[index[done | stuck]] = False
+    return u
+
+
+def by_tolerance(curve: Piecewise, tolerance: float, max_samples: int | None = None) -> np.ndarray:
+    """Adaptive samples: every piece of the curve between consecutive
+    samples within ``tolerance`` (E) of its chord: (m, dims).
+
+    Per segment, greedily: from the current u, the farthest end of a chord
+    that still stays within E (bisection on the end; a chord over nothing
+    is within E, so a valid one always exists), measured at CHORD_PROBES
+    points with CHORD_MARGIN of E kept for the maximum between them.  Every
+    segment's start is a sample; all segments advance together.
+    """
+    allowed = tolerance * (1.0 - CHORD_MARGIN)
+    segments = curve.segment_count
+    breaks: list[list[float]] = [[0.0] for _ in range(segments)]
+    position = np.zeros(segments)
+    active = np.arange(segments)
+    written = segments + 1
+    while active.size:
+        start = position[active]
+        ends = _farthest_chords(curve, active, start, allowed)
+        for segment, u in zip(active.tolist(), ends.tolist(), strict=True):
+            if u < 1.0:
+                breaks[segment].append(u)
+        written += int(np.sum(ends < 1.0))
+        _check_count(written, max_samples, f"--tolerance {tolerance:g}")
+        position[active] = ends
+        active = active[ends < 1.0]
+    segment = np.concatenate([np.full(len(row), index) for index, row in enumerate(breaks)])
+    u = np.concatenate([np.asarray(row) for row in breaks])
+    with np.errstate(all="ignore"):
+        points = curve.evaluate(segment, u)
+    return np.concatenate([points, _end(curve, points[:1])])
+
+
+def chord_deviation(curve: Piecewise, segment: np.ndarray, start: np.ndarray, end: np.ndarray,
+                    probes: int = CHORD_PROBES) -> np.ndarray:
+    """Largest distance from P_k(u), u in [start, end], to the chord
+    P_k(start) P_k(end), measured at ``probes`` points: (len(segment),)."""
+    fractions = np.linspace(0.0, 1.0, probes)
+    u = start[:, None] + (end - start)[:, None] * fractions[None, :]
+    with np.errstate(all="ignore"):
+        values = curve.evaluate(np.repeat(segment, probes), u.ravel()).reshape(segment.shape[0], probes, -1)
+        first, last = values[:, :1], values[:, -1:]
+        chord = last - first
+        length2 = np.sum(chord * chord, axis=-1)
+        along = np.sum((values - first) * chord, axis=-1) / np.where(length2 > 0.0, length2, 1.0)
+        nearest = first + np.clip(along, 0.0, 1.0)[..., None] * chord
+        return np.max(_norms(values - nearest), axis=1)
+
+
+def _farthest_chords(curve: Piecewise, segment: np.ndarray, start: np.ndarray, allowed: float) -> np.ndarray:
+    """For each segment, the largest end u <= 1 (to 2^-CHORD_BISECTIONS) of a
+    chord from ``start`` within ``allowed``."""
+    ones = np.ones_like(start)
+    whole = chord_deviation(curve, segment, start, ones) <= allowed
+    good, bad = start.copy(), ones.copy()
+    good[whole] = 1.0
+    left = ~whole
+    for _ in range(CHORD_BISECTIONS):
+        if not left.any():
+            break
+        index = np.flatnonzero(left)
+        middle = 0.5 * (good[index] + bad[index])
+        fits = chord_deviation(curve, segment[index], start[index], middle) <= allowed
+        good[index[fits]] = middle[fits]
+        bad[index[~fits]] = middle[~fits]
+    # A chord must advance: at worst by the bisection's resolution.
+    return np.where(good > start, good, np.minimum(1.0, 0.5 * (start + bad)))
+
+
+def resample(curve_plan, spacing: float | None, tolerance: float | None,
+             max_samples: int | None = None) -> np.ndarray | None:
+    """The samples of a curve plan (curves.plan) by --spacing or --tolerance,
+    or None when neither is asked for (the S*N+1 rule then applies)."""
+    if spacing is None and tolerance is None:
+        return None
+    from .sampling import check_finite
+
+    with np.errstate(all="ignore"):
+        curve = curve_plan.build()
+    check_finite(np.asarray(curve.coeffs if isinstance(curve, PiecewiseCubic) else curve.points))
+    points = by_spacing(curve, spacing, max_samples) if spacing is not None else by_tolerance(
+        curve, tolerance, max_samples)
+    check_finite(points)
+    return points
