@@ -41,6 +41,11 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check spline_cli tests samples
 
+## gallery: every curve type x end policy, the tensions, and two curvature combs, into docs/ (SVG and PNG)
+.PHONY: gallery
+gallery: $(STAMP)
+	$(BIN)/python docs/make_gallery.py docs
+
 ## dist: build the sdist and the wheel into dist/ (python -m build) and check them (twine check)
 DEV_STAMP := $(VENV)/.installed-dev
 .PHONY: dist dist-test

@@ -5,7 +5,8 @@ and a B-spline on the same points.  `make gallery` runs it.
 Each cell is one drawing of spline-cli's own SVG writer (exact Bézier paths,
 control polygon and points), nested as an <svg> in one picture.  With
 resvg-py installed (the test extra) a PNG rendering is written beside each
-SVG.
+SVG.  A combination the library refuses (a closed polynomial, ...) is an
+empty cell that says so.
 
     python docs/make_gallery.py [OUTPUT_DIR]    (default: docs/)
 """
@@ -20,14 +21,15 @@ from xml.sax.saxutils import escape
 import numpy as np
 
 from spline_cli.curves import CURVE_TYPES, END_POLICIES
+from spline_cli.errors import DataError
 from spline_cli.model import ControlCurve
 from spline_cli.pipeline import ConvertOptions, sample_curves
 from spline_cli.writers import SvgOptions, write_svg
 
 #: The same seven points in every cell (an open wave that closes into a loop).
 POINTS = np.array([[0, 0], [1, 2], [2.2, 1.2], [3, 3], [4.5, 2.6], [5, 0.6], [3.2, -0.4]], dtype=float)
-#: Hermite tangents for them: central differences, one-sided at the ends.
-TANGENTS = np.gradient(POINTS, axis=0)
+#: For a type that needs chart data (x increasing, e.g. monotone): the same points in x order.
+CHART_POINTS = POINTS[np.argsort(POINTS[:, 0], kind="stable")]
 TENSIONS = (-0.5, 0.0, 0.5, 1.0)
 CELL_WIDTH, CELL_HEIGHT, LABEL, MARGIN = 230, 170, 22, 110
 FONT = 'font-family="DejaVu Sans, Helvetica, Arial, sans-serif"'
@@ -38,7 +40,8 @@ def cell(settings: dict, show: tuple[str, ...] = ("control", "points"), width: i
     """One drawing by spline-cli's SVG writer, as an <svg> element to nest."""
     options = ConvertOptions(settings={"type": "cardinal", "ends": "clamped", "tension": 0.0, "alpha": 0.5,
                                        "samples": 16, **settings})
-    tangents = TANGENTS if settings["type"] == "hermite" else None
+    # hermite: central differences (one-sided at the ends) as the tangents
+    tangents = np.gradient(points, axis=0) if settings["type"] == "hermite" else None
     sampled = sample_curves([ControlCurve(points, tangents, curve_id=settings["type"])], options)
     buffer = io.BytesIO()
     write_svg(buffer, sampled, SvgOptions(y_up=True, show=show, style="path", width=width, height=height,
@@ -73,10 +76,7 @@ def gallery() -> str:
         parts.append(text(MARGIN - 8, top + CELL_HEIGHT / 2, kind, anchor="end", weight="bold"))
         for column, ends in enumerate(END_POLICIES):
             left = MARGIN + column * CELL_WIDTH
-            if kind == "polynomial" and ends == "closed":
-                parts.append(text(left + CELL_WIDTH / 2, top + CELL_HEIGHT / 2, "(no closed polynomial)", 11))
-                continue
-            parts.append(nested(cell({**settings, "ends": ends}), left, top))
+            parts.append(one_cell({**settings, "ends": ends}, left, top))
     top = LABEL + len(rows) * CELL_HEIGHT + LABEL
     parts.append(text(MARGIN - 8, top + CELL_HEIGHT / 2, "cardinal", anchor="end", weight="bold"))
     for column, tension in enumerate(TENSIONS):
@@ -86,9 +86,21 @@ def gallery() -> str:
     return picture(MARGIN + len(END_POLICIES) * CELL_WIDTH + 10, top + CELL_HEIGHT + 10, parts)
 
 
+def one_cell(settings: dict, left: float, top: float) -> str:
+    """A cell of the gallery: the seven points, or in x order where the type
+    needs chart data; a combination the library refuses says so."""
+    for points in (POINTS, CHART_POINTS):
+        try:
+            return nested(cell(settings, points=points), left, top)
+        except DataError:  # e.g. a closed polynomial: the direct approach has no loop
+            continue
+    words = f"(no {settings['ends']} {settings['type']})"
+    return text(left + CELL_WIDTH / 2, top + CELL_HEIGHT / 2, words, 11)
+
+
 def comb(kind: str) -> str:
     """The curvature comb (issue 7) of one type, with its control polygon."""
-    width, height = 520, 330
+    width, height = 640, 400
     title = {"cardinal": "cardinal (C1): the comb jumps at every joint",
              "bspline": "bspline (C2): the comb is continuous at the joints"}[kind]
     drawing = cell({"type": kind, "ends": "clamped"}, show=("control", "points", "joints", "curvature"),
@@ -114,7 +126,8 @@ def main(argv: list[str]) -> int:
         path = out / name
         path.write_text(document, encoding="utf-8")
         rendered = render_png(path)
-        print(f"{path} ({path.stat().st_size // 1024} KB)" + (" and .png" if rendered else " (no PNG: resvg-py missing)"))
+        note = " and .png" if rendered else " (no PNG: resvg-py is not installed)"
+        print(f"{path} ({path.stat().st_size // 1024} KB){note}")
     return 0
 
 

@@ -119,7 +119,14 @@ def parse_output(data: bytes, name: str, fmt: str) -> Output:
 
 def parse_csv_output(text: str) -> list[CurveTable]:
     """The writers' CSV: header, rows, optional leading ``curve`` column."""
-    reader = csv.reader(text.splitlines(keepends=True))
+    lines = text.splitlines(keepends=True)
+    try:
+        return _parse_csv_records(csv.reader(lines))
+    except csv.Error as error:
+        raise DataError(f"malformed CSV: {error}") from None
+
+
+def _parse_csv_records(reader: Any) -> list[CurveTable]:
     header: list[str] | None = None
     labels: list[Any] = []
     blocks: list[tuple[list[list[float]], list[int]]] = []

@@ -31,6 +31,9 @@ import numpy as np
 
 from .errors import DataError
 
+#: Recurrence factors below this are dropped (eps^2: far below rounding).
+NEGLIGIBLE = float(np.finfo(float).eps) ** 2
+
 # ---------------------------------------------------------------- tridiagonal systems
 
 
@@ -69,18 +72,20 @@ def linear_recurrence(alpha: np.ndarray, beta: np.ndarray) -> np.ndarray:
     alpha: (n,), beta: (n, dims).  Recursive doubling: after the pass with
     step s, y_i = beta_i + ... + (alpha_i ... alpha_{i-s+1}) y_{i-s} holds
     with the products in ``factor``; it stops when every remaining product
-    is exactly zero (|alpha| < 1 here, so after about ten passes).
+    is negligible (|alpha| <= 0.5 here, so after at most seven passes).
     """
     values = np.array(beta, dtype=float)
     factor = np.array(alpha, dtype=float)
     factor[0] = 0.0
     step = 1
     n = values.shape[0]
-    with np.errstate(under="ignore"):
-        while step < n and np.any(factor[step:] != 0.0):
-            values[step:] = values[step:] + factor[step:, None] * values[:-step]
-            factor[step:] = factor[step:] * factor[:-step]
-            step *= 2
+    while step < n and np.any(factor[step:] != 0.0):
+        values[step:] = values[step:] + factor[step:, None] * values[:-step]
+        factor[step:] = factor[step:] * factor[:-step]
+        # A product below eps^2 adds less than eps^2 of an earlier value: end
+        # it, before it sinks into slow subnormal arithmetic.
+        factor[np.abs(factor) < NEGLIGIBLE] = 0.0
+        step *= 2
     return values
 
 

@@ -38,7 +38,9 @@ TARGET_BLOCK = 1 << 14
 CHORD_PROBES = 65
 CHORD_MARGIN = 1e-3
 #: Bisection steps on the end of each chord (relative resolution 2^-steps).
-CHORD_BISECTIONS = 40
+CHORD_BISECTIONS = 32
+#: Segments whose chords are searched at a time (bounds the probes' memory).
+CHORD_BLOCK = 2048
 
 
 @dataclass
@@ -178,7 +180,10 @@ def by_tolerance(curve: Piecewise, tolerance: float, max_samples: int | None = N
     written = segments + 1
     while active.size:
         start = position[active]
-        ends = _farthest_chords(curve, active, start, allowed)
+        ends = np.concatenate([
+            _farthest_chords(curve, active[first : first + CHORD_BLOCK], start[first : first + CHORD_BLOCK], allowed)
+            for first in range(0, active.size, CHORD_BLOCK)
+        ])
         for segment, u in zip(active.tolist(), ends.tolist(), strict=True):
             if u < 1.0:
                 breaks[segment].append(u)

@@ -261,7 +261,8 @@ def test_zero_ends_have_zero_end_tangents(kind):
     points = random_points(5)
     curve = build(ControlCurve(points), CurveSpec(kind, "zero"))
     tangents = curve.evaluate(np.array([0, curve.segment_count - 1]), np.array([0.0, 1.0]), 1)
-    assert np.all(tangents == 0.0)
+    assert np.all(tangents[0] == 0.0)  # the start tangent is a coefficient
+    close(tangents[1], np.zeros(2), points, 1e-14)  # 3a + 2b + c rounds
     assert curve.segment_count == 4
 
 

@@ -27,7 +27,7 @@ GOLDEN = ROOT / "tests" / "golden"
 SVG = "{http://www.w3.org/2000/svg}"
 DIFF_LINES = 40
 #: Files in samples/ that are inputs (the manifest itself is not one).
-INPUT_SUFFIXES = (".csv", ".json", ".txt")
+INPUT_SUFFIXES = (".csv", ".json", ".txt", ".svg", ".geojson")
 MINIMUM_INPUTS = 12
 
 

@@ -345,3 +345,24 @@ def test_every_curve_has_a_title_with_its_id_escaped():
     root = svg_of("--from", "json", "--svg-style", "path", stdin=document)
     titles = [element.find(f"{SVG}title").text for element in curve_elements(root)]
     assert titles == ['a<b & "c"', "second"]
+
+
+# ---------------------------------------------------------------- the gallery (make gallery)
+
+
+def test_gallery_draws_every_curve_type_under_every_end_policy_and_the_tensions(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    from spline_cli.curves import CURVE_TYPES, END_POLICIES
+
+    script = Path(__file__).resolve().parent.parent / "docs" / "make_gallery.py"
+    spec = importlib.util.spec_from_file_location("make_gallery", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    root = etree.fromstring(module.gallery().encode())
+    cells = root.findall(f"{SVG}svg")
+    refused = [words for words in (element.text for element in root.iter(f"{SVG}text")) if words.startswith("(no ")]
+    assert len(cells) + len(refused) == len(CURVE_TYPES) * len(END_POLICIES) + len(module.TENSIONS)
+    assert "(no closed polynomial)" in refused
+    assert all(cell.find(f".//*[@class='curve']") is not None for cell in cells)

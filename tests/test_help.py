@@ -1,0 +1,111 @@
+"""Help that teaches (issue 7): every ``--help`` ends with worked examples (a
+pipeline, a batch, a golden check) that really run, and ``convert --help``
+explains each curve type and end policy in one line, in the lecture's words.
+
+The help is taken from the installed console script, as a user sees it.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
+COMMANDS = [[], ["convert"], ["diff"], ["info"]]
+IDS = ["spline-cli", "convert", "diff", "info"]
+
+
+def help_text(command: list[str]) -> list[str]:
+    completed = subprocess.run([str(CONSOLE_SCRIPT), *command, "--help"], capture_output=True, text=True,
+                               check=True, env={**os.environ, "COLUMNS": "100"})
+    return completed.stdout.rstrip("\n").splitlines()
+
+
+def examples(lines: list[str]) -> list[str]:
+    """The shell commands of the help's final Examples section (comments left out)."""
+    start = lines.index("  Examples:")
+    return [line.strip() for line in lines[start + 1 :] if not line.strip().startswith("#")]
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=IDS)
+def test_help_ends_with_its_examples_after_the_options(command):
+    lines = help_text(command)
+    start = lines.index("  Examples:")
+    assert start > lines.index("Options:")
+    assert all(line.startswith("    ") for line in lines[start + 1 :])  # nothing follows the examples
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=IDS)
+def test_help_examples_are_a_pipeline_a_batch_and_a_golden_check(command):
+    commands = examples(help_text(command))
+    assert 2 <= len(commands) <= 4
+    assert all("spline-cli" in line for line in commands)
+    assert any("|" in line and "||" not in line for line in commands), "a pipeline"
+    assert any("data/*.csv" in line for line in commands), "a batch"
+    assert any(check in line for line in commands for check in ("golden/", "grep -q")), "a golden check"
+
+
+@pytest.fixture()
+def workspace(tmp_path: Path) -> Path:
+    """A folder as the examples expect: pts.csv, data/*.csv and their golden outputs."""
+    (tmp_path / "pts.csv").write_text("x,y\n0,0\n1,2\n2,0\n3,2\n4,0\n")
+    (tmp_path / "data").mkdir()
+    (tmp_path / "data" / "a.csv").write_text("0 0\n1 1\n2 0\n3 1\n")
+    (tmp_path / "data" / "b.csv").write_text("0 0\n0 1\n1 1\n1 0\n")
+    script = str(CONSOLE_SCRIPT)
+    subprocess.run([script, "convert", "pts.csv", "-o", "golden/pts.csv"], cwd=tmp_path, check=True)
+    subprocess.run([script, "convert", "--out-dir", "golden", "--to", "svg", "data/a.csv", "data/b.csv"],
+                   cwd=tmp_path, check=True)
+    return tmp_path
+
+
+@pytest.mark.skipif(not all(shutil.which(tool) for tool in ("sh", "seq", "awk", "head", "grep", "cmp")),
+                    reason="the examples use seq, awk, head, grep and cmp")
+@pytest.mark.parametrize("command", COMMANDS, ids=IDS)
+def test_every_help_example_runs_and_succeeds(command, workspace):
+    environment = {**os.environ, "PATH": f"{CONSOLE_SCRIPT.parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    for line in examples(help_text(command)):
+        completed = subprocess.run(["sh", "-c", f"set -e; {line}"], cwd=workspace, capture_output=True,
+                                   env=environment, timeout=60, check=False)
+        assert completed.returncode == 0, (line, completed.stderr.decode())
+
+
+#: SPEC section 2, in the lecture's words: does the type pass through the points, and how smooth is it.
+CURVE_TYPES = {
+    "hermite": ("interpolating", "C1"),
+    "cardinal": ("interpolating", "C1"),
+    "catmull-rom": ("interpolating", "C1"),
+    "bspline": ("approximating", "C2"),
+    "polynomial": ("interpolating", "C-infinity"),
+    "linear": ("interpolating", "C0"),
+}
+#: SPEC section 3: the lecture's names for the end policies.
+END_POLICIES = {
+    "open": "do not draw the final segments",
+    "double": "double up the end points",
+    "clamped": "start and end on the end points",
+    "closed": "loop the spline around",
+}
+
+
+def described(name: str) -> str:
+    """The one line of convert --help that starts with ``name``."""
+    (line,) = [line.strip() for line in help_text(["convert"]) if line.strip().split(" ")[0] == name]
+    return line
+
+
+@pytest.mark.parametrize(("curve_type", "words"), CURVE_TYPES.items())
+def test_convert_help_says_whether_each_curve_type_interpolates_and_how_smooth_it_is(curve_type, words):
+    interpolates, continuity = words
+    line = described(curve_type)
+    assert f"{interpolates}, {continuity}:" in line
+
+
+@pytest.mark.parametrize(("policy", "words"), END_POLICIES.items())
+def test_convert_help_explains_each_end_policy_in_the_lecture_words(policy, words):
+    assert words in described(policy)
