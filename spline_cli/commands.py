@@ -112,7 +112,7 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
     The curve options are convert's (see spline-cli convert --help).
     """
     with _exit_codes(debug):
-        import json
+        import orjson
 
         from .inspect import format_text, inspect_curves, to_dict
         from .pipeline import ConvertOptions, read_all
@@ -126,6 +126,7 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
         reports = inspect_curves(curves, options, tolerance)
         if as_json:
             document = {"curves": [to_dict(report) for report in reports]}
-            click.echo(json.dumps(document, indent=2, ensure_ascii=False, allow_nan=False))
+            sys.stdout.buffer.write(orjson.dumps(document, option=orjson.OPT_INDENT_2) + b"\n")
+            sys.stdout.buffer.flush()
         else:
             click.echo("\n".join(format_text(report) for report in reports), nl=False)

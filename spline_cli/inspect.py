@@ -192,26 +192,17 @@ def joint_continuity(curve: Piecewise, scale: Scale, tolerance: float = DEFAULT_
         order = np.where(jumps[k] > tolerances[k], k - 1, order)
     g1 = _same_direction(ends[1], starts[1], tolerances[1]) & (jumps[0] <= tolerances[0])
     breaks = np.asarray(curve.breaks, dtype=float)
-    joints = []
-    for i in range(left.size):
-        closing = bool(right[i] == 0)
-        index = int(segments if closing else right[i])
-        joints.append(
-            Joint(
-                index=index,
-                left=int(left[i]),
-                right=int(right[i]),
-                t=float(breaks[index]),
-                point=starts[0][i],
-                order=int(order[i]),
-                g1=bool(g1[i]),
-                jumps=tuple(float(jumps[k][i]) for k in range(3)),
-                tolerances=tuple(float(tolerances[k][i]) for k in range(3)),
-                closing=closing,
-                degenerate=bool(degenerate[i]),
-            )
-        )
-    return joints
+    closing = right == 0
+    index = np.where(closing, segments, right)
+    columns = zip(
+        index.tolist(), left.tolist(), right.tolist(), breaks[index].tolist(), list(starts[0]),
+        order.tolist(), g1.tolist(), np.stack(jumps, axis=1).tolist(), np.stack(tolerances, axis=1).tolist(),
+        closing.tolist(), degenerate.tolist(), strict=True,
+    )
+    return [
+        Joint(joint, before, after, t, point, k, same, tuple(jump), tuple(allowed), last, zero_length)
+        for joint, before, after, t, point, k, same, jump, allowed, last, zero_length in columns
+    ]
 
 
 def continuity(curve: Piecewise, control: np.ndarray | None = None,

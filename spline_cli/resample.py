@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import DataError
 from .inspect import _norms, arc_length
-from .model import BarycentricPolynomial, PiecewiseCubic
+from .model import BarycentricPolynomial, PiecewiseCubic, horner
 
 Piecewise = PiecewiseCubic | BarycentricPolynomial
 
@@ -37,8 +37,11 @@ TARGET_BLOCK = 1 << 14
 #: share of E kept as a margin for the maximum falling between them.
 CHORD_PROBES = 65
 CHORD_MARGIN = 1e-3
-#: Bisection steps on the end of each chord (relative resolution 2^-steps).
-CHORD_BISECTIONS = 32
+#: Search steps on the end of each chord, and when the search may stop: the
+#: feasible end within this share of the chord's parameter length of the
+#: infeasible one.
+CHORD_BISECTIONS = 40
+CHORD_SLACK = 1e-3
 #: Segments whose chords are searched at a time (bounds the probes' memory).
 CHORD_BLOCK = 2048
 
@@ -71,7 +74,13 @@ def partial_lengths(curve: Piecewise, segment: np.ndarray, u: np.ndarray) -> np.
     lengths = np.zeros(u.shape[0])
     positive = u > 0.0
     if positive.any():
-        pieces = SubPieces(curve, segment[positive], np.zeros(int(positive.sum())), u[positive])
+        if isinstance(curve, PiecewiseCubic):
+            # P_k restricted to [0, u] is the cubic with coefficients a u^3, b u^2, c u, d.
+            scale = u[positive, None] ** np.arange(3, -1, -1)[None, :]
+            coeffs = curve.coeffs[segment[positive]] * scale[:, :, None]
+            pieces = PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), coeffs[-1, 3])
+        else:
+            pieces = SubPieces(curve, segment[positive], np.zeros(int(positive.sum())), u[positive])
         lengths[positive] = arc_length(pieces).segments
     return lengths
 
@@ -198,6 +207,14 @@ def by_tolerance(curve: Piecewise, tolerance: float, max_samples: int | None = N
     return np.concatenate([points, _end(curve, points[:1])])
 
 
+def _values(curve: Piecewise, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """P_k(u) at u of shape (m, probes) for segments (m,): (m, probes, dims)."""
+    if isinstance(curve, PiecewiseCubic):
+        return horner(curve.coeffs[segment][:, None], u[:, :, None])
+    probes = u.shape[1]
+    return curve.evaluate(np.repeat(segment, probes), u.ravel()).reshape(segment.shape[0], probes, -1)
+
+
 def chord_deviation(curve: Piecewise, segment: np.ndarray, start: np.ndarray, end: np.ndarray,
                     probes: int = CHORD_PROBES) -> np.ndarray:
     """Largest distance from P_k(u), u in [start, end], to the chord
@@ -205,7 +222,7 @@ def chord_deviation(curve: Piecewise, segment: np.ndarray, start: np.ndarray, en
     fractions = np.linspace(0.0, 1.0, probes)
     u = start[:, None] + (end - start)[:, None] * fractions[None, :]
     with np.errstate(all="ignore"):
-        values = curve.evaluate(np.repeat(segment, probes), u.ravel()).reshape(segment.shape[0], probes, -1)
+        values = _values(curve, segment, u)
         first, last = values[:, :1], values[:, -1:]
         chord = last - first
         length2 = np.sum(chord * chord, axis=-1)
@@ -215,22 +232,42 @@ def chord_deviation(curve: Piecewise, segment: np.ndarray, start: np.ndarray, en
 
 
 def _farthest_chords(curve: Piecewise, segment: np.ndarray, start: np.ndarray, allowed: float) -> np.ndarray:
-    """For each segment, the largest end u <= 1 (to 2^-CHORD_BISECTIONS) of a
-    chord from ``start`` within ``allowed``."""
+    """For each segment, the end u <= 1 of a chord from ``start`` within
+    ``allowed``, as far as a bracketed search finds (to CHORD_SLACK).
+
+    The search keeps a feasible end (good) and an infeasible one (bad); its
+    next guess uses that a smooth piece's deviation grows like the square of
+    the chord's parameter length, falling back to bisection; a chord over
+    nothing is within E, so a feasible end always exists.
+    """
     ones = np.ones_like(start)
-    whole = chord_deviation(curve, segment, start, ones) <= allowed
+    deviation = chord_deviation(curve, segment, start, ones)
+    whole = deviation <= allowed
     good, bad = start.copy(), ones.copy()
     good[whole] = 1.0
+    guess_from, guess_deviation = ones.copy(), deviation
     left = ~whole
     for _ in range(CHORD_BISECTIONS):
         if not left.any():
             break
         index = np.flatnonzero(left)
-        middle = 0.5 * (good[index] + bad[index])
-        fits = chord_deviation(curve, segment[index], start[index], middle) <= allowed
+        low, high = good[index], bad[index]
+        with np.errstate(all="ignore"):
+            ratio = np.sqrt(allowed / guess_deviation[index]) * (1.0 - 0.5 * CHORD_SLACK)
+            guess = start[index] + (guess_from[index] - start[index]) * ratio
+        middle = np.where(np.isfinite(guess) & (guess > low) & (guess < high), guess, 0.5 * (low + high))
+        deviation = chord_deviation(curve, segment[index], start[index], middle)
+        fits = deviation <= allowed
         good[index[fits]] = middle[fits]
         bad[index[~fits]] = middle[~fits]
-    # A chord must advance: at worst by the bisection's resolution.
+        guess_from[index], guess_deviation[index] = middle, deviation
+        # Done when the feasible end is within CHORD_SLACK of the infeasible
+        # one, or its deviation within 2 CHORD_SLACK of E (the step then is
+        # within about CHORD_SLACK of the longest).
+        span = bad[index] - start[index]
+        close = fits & (deviation >= allowed * (1.0 - 2.0 * CHORD_SLACK))
+        left[index] = ~close & ((bad[index] - good[index]) > CHORD_SLACK * span)
+    # A chord must advance: at worst by the search's resolution.
     return np.where(good > start, good, np.minimum(1.0, 0.5 * (start + bad)))
 
 

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import pytest
 
+from spline_cli.cli import CURVE_TYPES, END_POLICIES
+
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
-CURVE_TYPES = ["hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear"]
-END_POLICIES = ["open", "double", "clamped", "closed"]
 #: How each shell's script hooks itself to the command (click's templates).
 REGISTRATION = {
     "bash": "complete -o nosort -F _spline_cli_completion spline-cli",
@@ -68,7 +68,7 @@ def test_bash_completes_an_option_from_its_start():
 
 @pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
 def test_bash_completes_the_curve_types():
-    assert bash_completes("convert", "--type", "") == CURVE_TYPES
+    assert bash_completes("convert", "--type", "") == list(CURVE_TYPES)
 
 
 def test_zsh_is_offered_the_end_policies():
@@ -76,7 +76,7 @@ def test_zsh_is_offered_the_end_policies():
                            COMP_CWORD="3")
     lines = completed.stdout.splitlines()
     # zsh_complete answers in triples: type, value, description
-    assert [lines[index + 1] for index in range(0, len(lines), 3)] == END_POLICIES
+    assert [lines[index + 1] for index in range(0, len(lines), 3)] == list(END_POLICIES)
 
 
 def test_fish_is_offered_the_end_policies():

@@ -7,7 +7,9 @@ The help is taken from the installed console script, as a user sees it.
 
 from __future__ import annotations
 
+import functools
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -15,15 +17,23 @@ from pathlib import Path
 
 import pytest
 
+from spline_cli.cli import CURVE_TYPES as ACCEPTED_TYPES
+from spline_cli.cli import END_POLICIES as ACCEPTED_POLICIES
+
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 COMMANDS = [[], ["convert"], ["diff"], ["info"]]
 IDS = ["spline-cli", "convert", "diff", "info"]
 
 
 def help_text(command: list[str]) -> list[str]:
+    return list(_help_text(tuple(command)))
+
+
+@functools.cache
+def _help_text(command: tuple[str, ...]) -> tuple[str, ...]:
     completed = subprocess.run([str(CONSOLE_SCRIPT), *command, "--help"], capture_output=True, text=True,
                                check=True, env={**os.environ, "COLUMNS": "100"})
-    return completed.stdout.rstrip("\n").splitlines()
+    return tuple(completed.stdout.rstrip("\n").splitlines())
 
 
 def examples(lines: list[str]) -> list[str]:
@@ -57,6 +67,7 @@ def workspace(tmp_path: Path) -> Path:
     (tmp_path / "data").mkdir()
     (tmp_path / "data" / "a.csv").write_text("0 0\n1 1\n2 0\n3 1\n")
     (tmp_path / "data" / "b.csv").write_text("0 0\n0 1\n1 1\n1 0\n")
+    (tmp_path / "golden").mkdir()
     script = str(CONSOLE_SCRIPT)
     subprocess.run([script, "convert", "pts.csv", "-o", "golden/pts.csv"], cwd=tmp_path, check=True)
     subprocess.run([script, "convert", "--out-dir", "golden", "--to", "svg", "data/a.csv", "data/b.csv"],
@@ -64,13 +75,14 @@ def workspace(tmp_path: Path) -> Path:
     return tmp_path
 
 
-@pytest.mark.skipif(not all(shutil.which(tool) for tool in ("sh", "seq", "awk", "head", "grep", "cmp")),
+@pytest.mark.skipif(not all(shutil.which(tool) for tool in ("bash", "seq", "awk", "head", "grep", "cmp")),
                     reason="the examples use seq, awk, head, grep and cmp")
 @pytest.mark.parametrize("command", COMMANDS, ids=IDS)
 def test_every_help_example_runs_and_succeeds(command, workspace):
     environment = {**os.environ, "PATH": f"{CONSOLE_SCRIPT.parent}{os.pathsep}{os.environ.get('PATH', '')}"}
     for line in examples(help_text(command)):
-        completed = subprocess.run(["sh", "-c", f"set -e; {line}"], cwd=workspace, capture_output=True,
+        # pipefail: a spline-cli failing inside a pipeline fails the example too
+        completed = subprocess.run(["bash", "-c", f"set -eo pipefail; {line}"], cwd=workspace, capture_output=True,
                                    env=environment, timeout=60, check=False)
         assert completed.returncode == 0, (line, completed.stderr.decode())
 
@@ -94,8 +106,9 @@ END_POLICIES = {
 
 
 def described(name: str) -> str:
-    """The one line of convert --help that starts with ``name``."""
-    (line,) = [line.strip() for line in help_text(["convert"]) if line.strip().split(" ")[0] == name]
+    """The line of convert --help that describes ``name`` (the name, then two spaces or more)."""
+    pattern = re.compile(rf"^ {{4}}{re.escape(name)} {{2,}}(\S.*)$")
+    (line,) = [match.group(1) for line in help_text(["convert"]) if (match := pattern.match(line))]
     return line
 
 
@@ -109,3 +122,13 @@ def test_convert_help_says_whether_each_curve_type_interpolates_and_how_smooth_i
 @pytest.mark.parametrize(("policy", "words"), END_POLICIES.items())
 def test_convert_help_explains_each_end_policy_in_the_lecture_words(policy, words):
     assert words in described(policy)
+
+
+@pytest.mark.parametrize("curve_type", ACCEPTED_TYPES)
+def test_convert_help_describes_every_curve_type_it_accepts(curve_type):
+    assert re.match(r"(interpolating|approximating), C", described(curve_type))
+
+
+@pytest.mark.parametrize("policy", ACCEPTED_POLICIES)
+def test_convert_help_describes_every_end_policy_it_accepts(policy):
+    assert described(policy)

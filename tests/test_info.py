@@ -99,6 +99,12 @@ def test_linear_is_c0_and_not_g1_at_corners(tmp_path, ends):
     assert all(joint["order"] == 0 and not joint["g1"] for joint in joints)
 
 
+@pytest.mark.parametrize(("curve_type", "order"), (("natural", 2), ("monotone", 1)))
+def test_natural_is_c2_and_monotone_c1_at_every_joint(tmp_path, curve_type, order):
+    (report,) = info(tmp_path, csv_text(ZIGZAG), "--type", curve_type)
+    assert all(found == order for found in orders(report))
+
+
 def test_polynomial_is_c2_the_highest_order_measured(tmp_path):
     (report,) = info(tmp_path, csv_text(ZIGZAG), "--type", "polynomial")
     assert all(order == 2 for order in orders(report))

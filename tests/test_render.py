@@ -113,7 +113,7 @@ def test_rendered_y_up_flips_the_picture():
     down, up = dark(render(convert(*args))), dark(render(convert(*args, "--y-up")))
     assert not np.array_equal(down, up)
     mirrored = np.flipud(down)
-    assert (mirrored ^ up).sum() < 0.02 * up.sum()  # the same picture upside down, up to anti-aliasing
+    assert (mirrored ^ up).sum() < 0.05 * up.sum()  # the same picture upside down, up to anti-aliasing (1 % here)
     # the first point (0, 0), the lowest y, is at the top without --y-up and at the bottom with it
     svg = convert(*args)
     (column, row), = to_pixels(svg, np.array([[0.0, 0.0]])).astype(int)

@@ -365,4 +365,4 @@ def test_gallery_draws_every_curve_type_under_every_end_policy_and_the_tensions(
     refused = [words for words in (element.text for element in root.iter(f"{SVG}text")) if words.startswith("(no ")]
     assert len(cells) + len(refused) == len(CURVE_TYPES) * len(END_POLICIES) + len(module.TENSIONS)
     assert "(no closed polynomial)" in refused
-    assert all(cell.find(f".//*[@class='curve']") is not None for cell in cells)
+    assert all(cell.find(".//*[@class='curve']") is not None for cell in cells)
