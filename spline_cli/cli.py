@@ -10,6 +10,8 @@ import math
 import os
 import signal
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import click
 
@@ -98,6 +100,36 @@ def _say(text: str, progress=None) -> None:
 def _fail(message: str, code: int) -> None:
     click.echo(f"spline-cli: error: {message}", err=True)
     sys.exit(code)
+
+
+@contextmanager
+def exit_codes(debug: bool) -> Iterator[None]:
+    """Map what a command raises to SPEC 7's exit codes: bad data is 1 with
+    one line on stderr, an interrupt 130, a bug 3 (traceback only with --debug)."""
+    from .errors import DataError
+
+    try:
+        yield
+    except DataError as error:
+        _fail(str(error), EXIT_DATA)
+    except KeyboardInterrupt:
+        click.echo("spline-cli: interrupted", err=True)
+        sys.exit(130)
+    except MemoryError:
+        _fail("out of memory: the input or the requested samples are too large", EXIT_DATA)
+    except (click.exceptions.Exit, click.ClickException, SystemExit):
+        raise
+    except Exception as error:  # an unforeseen failure is a bug, never a traceback
+        if debug:
+            import traceback
+
+            traceback.print_exc()
+        click.echo(
+            f"spline-cli: internal error: {type(error).__name__}: {error}"
+            " (please report it; --debug shows the traceback)",
+            err=True,
+        )
+        sys.exit(EXIT_INTERNAL)
 
 
 def _on_signal(number, frame):
@@ -229,15 +261,13 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
 
     Options given on the command line win over a JSON curve's own options.
     """
-    from .errors import DataError
-
     signal.signal(signal.SIGTERM, _on_signal)
     explicit = explicit_settings(ctx)
     _check_sampling(spacing, tolerance, explicit)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
     inputs = list(inputs) or ["-"]
-    try:
+    with exit_codes(debug):
         from .pipeline import ConvertOptions, SvgOptions
 
         options = ConvertOptions(
@@ -268,26 +298,6 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
 
         with progress:
             run_conversion(inputs, output, input_format, fmt, options, warn, progress)
-    except DataError as error:
-        _fail(str(error), EXIT_DATA)
-    except KeyboardInterrupt:
-        click.echo("spline-cli: interrupted", err=True)
-        sys.exit(130)
-    except MemoryError:
-        _fail("out of memory: the input or the requested samples are too large", EXIT_DATA)
-    except (click.exceptions.Exit, click.ClickException, SystemExit):
-        raise
-    except Exception as error:  # an unforeseen failure is a bug, never a traceback
-        if debug:
-            import traceback
-
-            traceback.print_exc()
-        click.echo(
-            f"spline-cli: internal error: {type(error).__name__}: {error}"
-            " (please report it; --debug shows the traceback)",
-            err=True,
-        )
-        sys.exit(EXIT_INTERNAL)
 
 
 def _check_sampling(spacing: float | None, tolerance: float | None, explicit: frozenset[str]) -> None:
@@ -349,11 +359,9 @@ def main() -> None:
     cli(prog_name="spline-cli")
 
 
-# diff and info (issue 5) use curve_options and FiniteFloat above: import them last.
-from .commands import diff, info  # noqa: E402
-
-cli.add_command(diff)
-cli.add_command(info)
+# diff and info (issue 5) register themselves on ``cli``; they use the
+# shared options above, so they are imported last.
+from . import commands  # noqa: E402, F401
 
 if __name__ == "__main__":
     main()

@@ -1,52 +1,21 @@
 """The ``diff`` and ``info`` commands (issue 5): parse options, call
 spline_cli.diffing / spline_cli.inspect, map errors to exit codes.
 
-They are registered on the ``cli`` group at the bottom of spline_cli.cli,
-which this module takes the shared option declarations from: import the
-commands through ``spline_cli.cli``.  numpy and the library modules are
+They register themselves on the ``cli`` group of spline_cli.cli, whose
+shared option declarations they use (cli.py imports this module last).  numpy and the library modules are
 imported inside the commands so that ``spline-cli --help`` stays fast.
 """
 
 from __future__ import annotations
 
 import sys
-import traceback
-from collections.abc import Iterator
-from contextlib import contextmanager
 
 import click
 
-from .cli import EXIT_DATA, EXIT_INTERNAL, FiniteFloat, _fail, _warn, curve_options, explicit_settings
+from .cli import FiniteFloat, _warn, cli, curve_options, exit_codes, explicit_settings
 from .helptext import EXAMPLES
 
 EXIT_DIFFERENT = 1
-
-
-@contextmanager
-def _exit_codes(debug: bool) -> Iterator[None]:
-    """Bad data is exit 1 with one line on stderr; a bug is exit 3 (SPEC 7)."""
-    from .errors import DataError
-
-    try:
-        yield
-    except DataError as error:
-        _fail(str(error), EXIT_DATA)
-    except KeyboardInterrupt:
-        click.echo("spline-cli: interrupted", err=True)
-        sys.exit(130)
-    except MemoryError:
-        _fail("out of memory: the input is too large", EXIT_DATA)
-    except (click.exceptions.Exit, click.ClickException, SystemExit):
-        raise
-    except Exception as error:  # an unforeseen failure is a bug, never a traceback
-        if debug:
-            traceback.print_exc()
-        click.echo(
-            f"spline-cli: internal error: {type(error).__name__}: {error}"
-            " (please report it; --debug shows the traceback)",
-            err=True,
-        )
-        sys.exit(EXIT_INTERNAL)
 
 
 @click.command(epilog=EXAMPLES["diff"])
@@ -73,7 +42,7 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
     """
     if expected == "-" and actual == "-":
         raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
-    with _exit_codes(debug):
+    with exit_codes(debug):
         from .diffing import FormatMismatch, diff_files, report_lines
 
         try:
@@ -111,7 +80,7 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
     where it is not C1, G1 says whether the tangent directions still agree.
     The curve options are convert's (see spline-cli convert --help).
     """
-    with _exit_codes(debug):
+    with exit_codes(debug):
         import orjson
 
         from .inspect import format_text, inspect_curves, to_dict
@@ -130,3 +99,7 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
             sys.stdout.buffer.flush()
         else:
             click.echo("\n".join(format_text(report) for report in reports), nl=False)
+
+
+cli.add_command(diff)
+cli.add_command(info)

@@ -24,7 +24,6 @@ from typing import Any
 
 import numpy as np
 
-from . import families
 from .basis import BSPLINE_SCALE, M_BSpline, M_Cardinal, M_Hermite, apply_basis, cardinal_scale
 from .errors import DataError
 from .model import BarycentricPolynomial, ControlCurve, PiecewiseCubic
@@ -359,6 +358,8 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
         points = np.asarray(points, dtype=float)
         return PolynomialPlan(BarycentricPolynomial(points.copy(), barycentric_weights(n)))
     pairs = Padding(0, 1, "loop") if closed else Padding()
+    if kind in ("natural", "monotone"):
+        from . import families  # only for these types: a lighter start-up for the others
     if kind == "natural":  # global: the tangents of the whole curve from one tridiagonal solve
         points = np.asarray(points, dtype=float)
         with np.errstate(all="ignore"):  # an overflow is reported when sampled

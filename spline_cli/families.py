@@ -32,7 +32,7 @@ import numpy as np
 from .errors import DataError
 
 #: Recurrence factors below this are dropped (eps^2: far below rounding).
-NEGLIGIBLE = float(np.finfo(float).eps) ** 2
+NEGLIGIBLE = 2.0**-104
 
 # ---------------------------------------------------------------- tridiagonal systems
 

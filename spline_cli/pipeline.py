@@ -23,7 +23,6 @@ from .errors import DataError
 from .model import ControlCurve
 from .progress import NO_PROGRESS, NoProgress, describe_inputs
 from .readers import read_curves
-from .resample import resample
 from .sampling import CHUNK_SEGMENTS, sample_blocks
 from .writers import SampledCurve, SvgOptions, write_csv, write_json, write_svg
 
@@ -124,7 +123,11 @@ def sample_curves(
         try:
             spec, samples = resolve(curve, options)
             curve_plan = plan(curve, spec)
-            resampled = resample(curve_plan, options.spacing, options.tolerance, options.max_samples)
+            resampled = None
+            if options.spacing is not None or options.tolerance is not None:
+                from .resample import resample  # only then: it needs inspect's arc length
+
+                resampled = resample(curve_plan, options.spacing, options.tolerance, options.max_samples)
             total = curve_plan.segment_count * samples + 1 if resampled is None else len(resampled)
             if total > options.max_samples:
                 raise DataError(

@@ -105,7 +105,8 @@ def render(label: str, done: int, total: int | None, unit: str, elapsed: float, 
     counts = [f"{int(fraction * 100):3d}%", f"{format_count(done)}/{format_count(total)} {unit}"]
     if elapsed > 0 and done > 0:
         rate = done / elapsed
-        counts += [f"{format_count(rate)}/s", f"{format_duration((total - done) / rate)} left"]
+        speed = f"{rate:.1f}" if rate < 10 else format_count(rate)  # files: 0.3/s, not 0/s
+        counts += [f"{speed}/s", f"{format_duration((total - done) / rate)} left"]
     head, tail = f"spline-cli: {label}", " ".join(counts[:2]) + "".join(", " + part for part in counts[2:])
     room = columns - 1 - len(head) - len(tail) - 4  # the brackets and a space each side
     width = min(BAR_WIDTH, room)

@@ -85,6 +85,11 @@ def test_after_the_delay_the_line_shows_percent_counts_rate_and_time_left():
     assert " 25% 250/1,000 points, 125/s, 6 s left" in line
 
 
+def test_a_slow_rate_keeps_a_decimal():
+    line = render("converting", 1, 3, "files", 5.0)  # one file in 5 s: 0.2 a second, two left: 10 s
+    assert line.endswith(" 33% 1/3 files, 0.2/s, 10 s left")
+
+
 def test_the_bar_is_filled_in_proportion_to_the_work_done():
     line = render("converting", 3, 4, "files", 1.0, columns=200)
     bar = line[line.index("[") + 1 : line.index("]")]
@@ -336,7 +341,7 @@ def test_a_long_conversion_shows_a_progress_bar_on_a_terminal(expected_output):
 
 def test_a_short_conversion_prints_nothing_on_a_terminal():
     def feed_at_once(stdin) -> None:
-        stdin.write(POINTS[:200])
+        stdin.write(b"".join(POINTS.splitlines(keepends=True)[:30]))
         stdin.close()
 
     code, stdout, terminal = run_slowly(CONVERT, stderr_on_terminal=True, feed=feed_at_once)
