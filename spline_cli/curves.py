@@ -260,13 +260,19 @@ class LocalPlan:
 
     def piece(self, first: int, stop: int) -> PiecewiseCubic:
         """Segments first..stop-1 (breaks relative to segment ``first``)."""
+        coeffs, intervals = self.coefficients(first, stop)
+        breaks = np.cumsum(np.concatenate([[0.0], intervals]))
+        return PiecewiseCubic(coeffs, breaks, self.end_point() if stop == self.segment_count else None, self.closed)
+
+    def coefficients(self, first: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
+        """Coefficients (stop - first, 4, dims) and knot intervals h_k
+        (stop - first,) of segments first..stop-1 (h_k = 1 except for
+        catmull-rom with alpha > 0 and monotone, whose t is x - x_0)."""
         rows = self.padding.rows(self.points, first, stop + self.width - 1)
         tangent_rows = None
         if self.tangents is not None:
             tangent_rows = self.padding.rows(self.tangents, first, stop + self.width - 1)
-        coeffs, intervals = self.segments(rows, tangent_rows)
-        breaks = np.cumsum(np.concatenate([[0.0], intervals]))
-        return PiecewiseCubic(coeffs, breaks, self.end_point() if stop == self.segment_count else None, self.closed)
+        return self.segments(rows, tangent_rows)
 
     def end_point(self) -> np.ndarray:
         """P_{S-1}(1) exactly: the value the segment after the last would start

@@ -173,7 +173,17 @@ def _invert(curve: Piecewise, segment: np.ndarray, remaining: np.ndarray, length
 
 def by_tolerance(curve: Piecewise, tolerance: float, max_samples: int | None = None) -> np.ndarray:
     """Adaptive samples: every piece of the curve between consecutive
-    samples within ``tolerance`` (E) of its chord: (m, dims).
+    samples within ``tolerance`` (E) of its chord: (m, dims)."""
+    segment, u = tolerance_parameters(curve, tolerance, max_samples)
+    with np.errstate(all="ignore"):
+        points = curve.evaluate(segment, u)
+    return np.concatenate([points, _end(curve, points[:1])])
+
+
+def tolerance_parameters(curve: Piecewise, tolerance: float,
+                         max_samples: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Segment and u of the adaptive samples of ``by_tolerance`` (without
+    the end point).
 
     Per segment, greedily: from the current u, the farthest end of a chord
     that still stays within E (bisection on the end; a chord over nothing
@@ -202,9 +212,7 @@ def by_tolerance(curve: Piecewise, tolerance: float, max_samples: int | None = N
         active = active[ends < 1.0]
     segment = np.concatenate([np.full(len(row), index) for index, row in enumerate(breaks)])
     u = np.concatenate([np.asarray(row) for row in breaks])
-    with np.errstate(all="ignore"):
-        points = curve.evaluate(segment, u)
-    return np.concatenate([points, _end(curve, points[:1])])
+    return segment, u
 
 
 def _values(curve: Piecewise, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -275,6 +283,14 @@ def resample(curve_plan, spacing: float | None, tolerance: float | None,
              max_samples: int | None = None) -> np.ndarray | None:
     """The samples of a curve plan (curves.plan) by --spacing or --tolerance,
     or None when neither is asked for (the S*N+1 rule then applies)."""
+    sampled = resample_with_parameters(curve_plan, spacing, tolerance, max_samples)
+    return None if sampled is None else sampled[0]
+
+
+def resample_with_parameters(curve_plan, spacing: float | None, tolerance: float | None,
+                             max_samples: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``resample``'s samples (m, dims) with the segment and u of each
+    (m,), (m,): the last sample, the end point, at u = 1 of the last segment."""
     if spacing is None and tolerance is None:
         return None
     from .sampling import check_finite
@@ -282,7 +298,12 @@ def resample(curve_plan, spacing: float | None, tolerance: float | None,
     with np.errstate(all="ignore"):
         curve = curve_plan.build()
     check_finite(np.asarray(curve.coeffs if isinstance(curve, PiecewiseCubic) else curve.points))
-    points = by_spacing(curve, spacing, max_samples) if spacing is not None else by_tolerance(
-        curve, tolerance, max_samples)
+    if spacing is not None:
+        segment, u = spacing_parameters(curve, spacing, max_samples)
+    else:
+        segment, u = tolerance_parameters(curve, tolerance, max_samples)
+    with np.errstate(all="ignore"):
+        points = curve.evaluate(segment, u)
+    points = np.concatenate([points, _end(curve, points[:1])])
     check_finite(points)
-    return points
+    return points, np.append(segment, curve.segment_count - 1), np.append(u, 1.0)
