@@ -67,6 +67,22 @@ class ShowList(click.ParamType):
         return names
 
 
+class FieldList(click.ParamType):
+    """Comma-separated output fields (spline_cli.fields)."""
+
+    name = "list"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        from .fields import parse_fields
+
+        try:
+            return parse_fields(value)
+        except ValueError as error:
+            self.fail(str(error), param, ctx)
+
+
 class Colour(click.ParamType):
     """An SVG colour in a small safe grammar (spline_cli.colors)."""
 
@@ -216,6 +232,10 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
                    " (not with -n).")
 @click.option("--tolerance", type=FiniteFloat(0.0), metavar="E",
               help="Adaptive sampling: as few points as keep the polyline within E of the curve (not with -n).")
+@click.option("--fields", type=FieldList(), metavar="curve,segment,u,t,x,y,dx,dy,ddx,ddy,speed,curvature,s",
+              help="CSV/JSON: the columns (keys) to write, comma-separated: the parameters, the coordinates,"
+                   " derivatives with respect to t, speed, curvature and arc length s (default: the"
+                   " coordinates; see the README).")
 @click.option("--max-samples", type=click.IntRange(min=1), default=1_000_000_000, show_default=True,
               help="Refuse a curve that would give more samples than this.")
 @click.option("--chunk-segments", type=click.IntRange(min=1), default=4096, hidden=True,
@@ -229,7 +249,7 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format,
             output_format, output, out_dir, jobs, precision, y_up, show, max_samples, chunk_segments, quiet,
             show_progress, debug, svg_style, stroke, stroke_width, width, height, background, spacing,
-            tolerance) -> None:
+            tolerance, fields) -> None:
     """Convert control points in INPUT files (or stdin) into a spline.
 
     \b
@@ -280,11 +300,14 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
             chunk_segments=chunk_segments,
             spacing=spacing,
             tolerance=tolerance,
+            fields=fields,
         )
         from .progress import reporter, wanted
 
         progress = reporter(wanted(show_progress, quiet, output_on_stdout=out_dir is None and output in (None, "-")))
         warn = _warn(quiet, progress)
+        if fields is not None and output_format == "svg":
+            raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
         if out_dir is not None:
             with progress:
                 failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn, jobs,
@@ -294,6 +317,8 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
             return
         _check_not_an_input(output, inputs)
         fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
+        if fields is not None and fmt == "svg":
+            raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
         from .pipeline import convert as run_conversion
 
         with progress:

@@ -57,6 +57,8 @@ class ConvertOptions:
     #: --spacing D / --tolerance E (spline_cli.resample) instead of the S*N+1 rule.
     spacing: float | None = None
     tolerance: float | None = None
+    #: --fields: the columns / keys of CSV and JSON output (spline_cli.fields); None: the coordinates.
+    fields: tuple[str, ...] | None = None
 
 
 def _is_finite(number: int | float) -> bool:
@@ -123,11 +125,12 @@ def sample_curves(
         try:
             spec, samples = resolve(curve, options)
             curve_plan = plan(curve, spec)
-            resampled = None
+            resampled = parameters = None
             if options.spacing is not None or options.tolerance is not None:
-                from .resample import resample  # only then: it needs inspect's arc length
+                from .resample import resample_with_parameters  # only then: it needs inspect's arc length
 
-                resampled = resample(curve_plan, options.spacing, options.tolerance, options.max_samples)
+                resampled, *parameters = resample_with_parameters(curve_plan, options.spacing, options.tolerance,
+                                                                  options.max_samples)
             total = curve_plan.segment_count * samples + 1 if resampled is None else len(resampled)
             if total > options.max_samples:
                 raise DataError(
@@ -144,7 +147,13 @@ def sample_curves(
             blocks = _located(curve, context, curve_plan, samples, options.chunk_segments)
             if resampled is not None:
                 blocks, samples = _already_sampled(resampled), None
-            elif total <= EAGER_SAMPLES:
+            if options.fields is not None:  # the chosen columns, along the coordinates
+                from .fields import check_fields, field_blocks
+
+                check_fields(options.fields, curve.dims)
+                blocks = _locate(curve, context, field_blocks(curve_plan, options.fields, samples, blocks,
+                                                              parameters))
+            if total <= EAGER_SAMPLES and (resampled is None or options.fields is not None):
                 blocks = _already_sampled(np.concatenate(list(blocks())))
         except DataError as error:
             error.message = context + error.message
@@ -178,8 +187,29 @@ def _located(curve: ControlCurve, context: str, curve_plan, samples: int, chunk_
     return blocks
 
 
+def _locate(curve: ControlCurve, context: str, factory):
+    """The block factory ``factory`` with errors that name the curve (once)."""
+
+    def blocks():
+        try:
+            yield from factory()
+        except DataError as error:
+            if not error.message.startswith(context):
+                error.message = context + error.message
+            raise error.located(curve.source, curve.line) from None
+
+    return blocks
+
+
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
-    if fmt == "csv":
+    if options.fields is not None:
+        from . import fields
+
+        if fmt not in ("csv", "json"):
+            raise ValueError("--fields applies to CSV and JSON output")
+        writer = fields.write_csv if fmt == "csv" else fields.write_json
+        writer(stream, sampled, options.fields, options.precision)
+    elif fmt == "csv":
         write_csv(stream, sampled, options.precision)
     elif fmt == "json":
         write_json(stream, sampled, options.precision)
