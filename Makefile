@@ -35,7 +35,7 @@ BENCH_VENV := bench/.venv
 bench: $(STAMP)
 	rm -rf $(BENCH_VENV)
 	$(PYTHON) -m venv $(BENCH_VENV)
-	$(BENCH_VENV)/bin/pip install --quiet .
+	$(BENCH_VENV)/bin/pip install --quiet . scipy  # scipy: only the peer script uses it
 	$(BENCH_VENV)/bin/python bench/run.py --write-results
 
 lint: $(STAMP)

@@ -232,8 +232,11 @@ def big_input(tmp_path_factory) -> Path:
 def test_a_signal_during_a_long_conversion_leaves_the_existing_output_and_no_temporary(tmp_path, big_input, signum):
     (tmp_path / "big.txt").symlink_to(big_input)
     (tmp_path / "out.svg").write_bytes(PRECIOUS)
+    # A test run started in the background (`make test &`) inherits SIGINT
+    # ignored, and a program rightly keeps it so; the child gets the default.
     process = subprocess.Popen([str(CONSOLE_SCRIPT), "convert", "big.txt", "-n", "64", "-o", "out.svg"],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while not any(name.endswith(".tmp") for name in os.listdir(tmp_path)):  # writing has begun
         assert process.poll() is None, "finished before it could be interrupted"
