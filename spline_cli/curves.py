@@ -210,7 +210,23 @@ def chord_lengths(points: np.ndarray) -> np.ndarray:
     delta = np.diff(points, axis=0)
     scale = np.max(np.abs(delta), axis=1)
     safe = np.where(scale == 0.0, 1.0, scale)
-    return scale * np.sqrt(np.sum((delta / safe[:, None]) ** 2, axis=1))
+    scaled = delta / safe[:, None]
+    squares = scaled[:, 0] * scaled[:, 0]
+    for column in range(1, scaled.shape[1]):  # in order, no SIMD reduction: same digits everywhere
+        squares = squares + scaled[:, column] * scaled[:, column]
+    return scale * np.sqrt(squares)
+
+
+def knot_intervals(chords: np.ndarray, alpha: float) -> np.ndarray:
+    """|p_{i+1} - p_i|^alpha.  The SPEC's three alphas use correctly rounded
+    operations (sqrt is exact to IEEE; pow's last digit may vary by CPU)."""
+    if alpha == 0.0:
+        return np.ones_like(chords)
+    if alpha == 0.5:
+        return np.sqrt(chords)
+    if alpha == 1.0:
+        return chords.copy()
+    return chords**alpha
 
 
 def catmull_rom_segments(alpha: float) -> Callable:
@@ -218,7 +234,7 @@ def catmull_rom_segments(alpha: float) -> Callable:
 
     def segments(padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         chords = chord_lengths(padded)
-        intervals = chords**alpha if alpha != 0.0 else np.ones_like(chords)
+        intervals = knot_intervals(chords, alpha)
         local, origin = windows(padded)  # relative to p_k = window point 1
         p0, p2, p3 = local[:, 0], local[:, 2], local[:, 3]
         d01, d12, d23 = intervals[:-2], intervals[1:-1], intervals[2:]
@@ -324,15 +340,21 @@ class PolynomialPlan:
 
 
 def barycentric_weights(count: int) -> np.ndarray:
-    """Weights (-1)^i C(m-1, i) for equispaced nodes, divided by the largest
-    so that they stay representable for thousands of points.
+    """Weights (-1)^i C(m-1, i) for equispaced nodes, divided by the middle
+    one (the largest) so that they stay representable for thousands of points.
 
-    log C(n, i) is summed from the ratios C(n, i) / C(n, i-1) = (n-i+1)/i.
+    Outward from the middle, C(n, k) / C(n, k+1) = (k+1)/(n-k): running
+    products of correctly rounded divisions (no exp or log, whose last digit
+    may differ between CPUs), so the weights are the same everywhere.  Far
+    from the middle of a huge point set they underflow to 0.
     """
     n = count - 1
-    steps = np.arange(1, count, dtype=float)
-    log_binomial = np.concatenate([[0.0], np.cumsum(np.log((n - steps + 1.0) / steps))])
-    magnitude = np.exp(log_binomial - log_binomial.max())
+    middle = n // 2
+    magnitude = np.ones(count)
+    below = np.arange(middle - 1, -1, -1)  # k = middle-1 .. 0
+    magnitude[below] = np.cumprod((below + 1.0) / (n - below))
+    above = np.arange(middle + 1, count)  # k = middle+1 .. n
+    magnitude[above] = np.cumprod((n - above + 1.0) / above)
     signs = np.where(np.arange(count) % 2 == 0, 1.0, -1.0)
     return signs * magnitude
 

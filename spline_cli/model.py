@@ -161,9 +161,9 @@ class BarycentricPolynomial:
         np.fill_diagonal(diff, 1.0)
         dmat = (self.weights[None, :] / self.weights[:, None]) / diff
         np.fill_diagonal(dmat, 0.0)
-        np.fill_diagonal(dmat, -dmat.sum(axis=1))
+        np.fill_diagonal(dmat, -_sequential_sum(dmat))
         for _ in range(derivative):
-            values = (dmat[:, :, None] * values[None, :, :]).sum(axis=1)
+            values = _sequential_sum(dmat[:, :, None] * values[None, :, :])
         return values
 
     def evaluate_at(self, t: np.ndarray, derivative: int = 0, block: int = 1 << 20) -> np.ndarray:
@@ -189,10 +189,17 @@ class BarycentricPolynomial:
         exact = diff == 0.0
         kernel = self.weights[None, :] / np.where(exact, 1.0, diff)
         # Sums over the nodes as a plain reduction (no BLAS): deterministic.
-        numer = (kernel[:, :, None] * relative[None, :, :]).sum(axis=1)
-        result = numer / kernel.sum(axis=1)[:, None] + origin
+        numer = _sequential_sum(kernel[:, :, None] * relative[None, :, :])
+        result = numer / _sequential_sum(kernel)[:, None] + origin
         on_node = exact.any(axis=1)
         if on_node.any():
             rows = np.nonzero(on_node)[0]
             result[rows] = values[np.argmax(exact[rows], axis=1)]
         return result
+
+
+def _sequential_sum(terms: np.ndarray) -> np.ndarray:
+    """Sum over axis 1 strictly in order (np.add.accumulate is sequential by
+    definition), so that no numpy version or CPU's SIMD reduction can change
+    the last digit: the output stays byte-identical everywhere."""
+    return np.add.accumulate(terms, axis=1)[:, -1]

@@ -372,7 +372,8 @@ def test_bad_option_value_is_bad_usage(workdir, args, fragment):
 
 def test_unknown_option_is_bad_usage(workdir):
     put("pts.csv", "0 0\n1 1\n")
-    assert "Error: No such option '--bogus'." in usage_error("pts.csv", "--bogus")
+    message = usage_error("pts.csv", "--bogus")
+    assert "Error: No such option" in message and "--bogus" in message
 
 
 def test_option_without_its_value_is_bad_usage(workdir):
@@ -465,7 +466,7 @@ def test_out_dir_failure_leaves_that_inputs_existing_output_alone(workdir):
       " (use another --ends)"),
      (["--samples", "0"], b"0 0\n1 1\n", 2, "Error: Invalid value for '-n' / '--samples': 0 is not in the range x>=1."),
      (["--tension", "nan"], b"0 0\n1 1\n", 2, "Error: Invalid value for '--tension': 'nan' is not a finite number"),
-     (["--qqqqqqqq"], b"0 0\n1 1\n", 2, "Error: No such option '--qqqqqqqq'.")],
+     (["--qqqqqqqq"], b"0 0\n1 1\n", 2, "Error: No such option")],
     ids=["missing-file", "non-numeric", "nan", "json-shape", "too-few", "no-tangents", "polynomial-closed",
          "samples-0", "tension-nan", "unknown-option"],
 )
@@ -481,7 +482,9 @@ def test_console_script_exit_codes_and_messages(tmp_path, args, stdin, code, mes
         assert stderr == message + "\n"
     else:
         assert stderr.startswith("Usage: spline-cli convert [OPTIONS] [INPUTS]...\n")
-        assert stderr.endswith(message + "\n")
+        last = stderr.splitlines()[-1]  # click's own wording, which varies a little between versions
+        assert last.startswith(message), last
+        assert "--qqqqqqqq" in last or "No such option" not in message, last
     assert (tmp_path / "out.csv").read_bytes() == PRECIOUS
     assert os.listdir(tmp_path) == ["out.csv"]
 
