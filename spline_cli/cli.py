@@ -17,9 +17,8 @@ import click
 
 from . import __version__
 from .helptext import EXAMPLES
+from .names import CURVE_TYPES, END_POLICIES, INPUT_FORMATS, OUTPUT_FORMATS, OVERLAYS, SVG_STYLES
 
-CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear", "natural", "monotone")
-END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
 EXIT_DATA, EXIT_INTERNAL = 1, 3
 
@@ -55,7 +54,7 @@ class ShowList(click.ParamType):
     """Comma-separated overlay names."""
 
     name = "list"
-    choices = ("control", "points", "tangents", "joints", "curvature")
+    choices = OVERLAYS
 
     def convert(self, value, param, ctx):
         if isinstance(value, tuple):
@@ -176,7 +175,7 @@ CURVE_OPTIONS = (
                  help="End policy (listed in spline-cli convert --help)."),
     click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
                  help="Samples per segment N: a curve of S segments gives S*N+1 points."),
-    click.option("--from", "input_format", type=click.Choice(("csv", "json", "svg", "geojson")),
+    click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),
                  help="Input format (default: from the extension, stdin is sniffed)."),
 )
 #: (setting, parameter) of the curve options a JSON curve may also set.
@@ -202,7 +201,7 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 @cli.command(epilog=EXAMPLES["convert"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
-@click.option("--to", "output_format", type=click.Choice(("csv", "svg", "json")),
+@click.option("--to", "output_format", type=click.Choice(OUTPUT_FORMATS),
               help="Output format (default: from -o's extension, else csv).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
               help="Output file; '-' or none is standard output.")
@@ -216,7 +215,7 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 @click.option("--show", type=ShowList(), default="", metavar="control,points,tangents,joints,curvature",
               help="SVG: overlay the control polygon, the control points, the tangent at each joint (arrows),"
                    " the joints, and/or a curvature comb (the CAD fairness picture), comma-separated.")
-@click.option("--svg-style", type=click.Choice(("polyline", "path")), default="polyline", show_default=True,
+@click.option("--svg-style", type=click.Choice(SVG_STYLES), default="polyline", show_default=True,
               help="SVG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
                    " (polynomial curves, not piecewise cubic, stay polylines).")
 @click.option("--stroke", type=Colour(), help="SVG: one colour for every curve (default: a distinct colour each);"

@@ -27,9 +27,8 @@ import numpy as np
 from .basis import BSPLINE_SCALE, M_BSpline, M_Cardinal, M_Hermite, apply_basis, cardinal_scale
 from .errors import DataError
 from .model import BarycentricPolynomial, ControlCurve, PiecewiseCubic
+from .names import CURVE_TYPES, END_POLICIES
 
-CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear", "natural", "monotone")
-END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 #: Types for which --ends zero (zero end tangents, as d3-shape) is defined.
 ZERO_END_TYPES = ("cardinal", "catmull-rom", "natural", "monotone")
 #: Above this many points the direct approach warns that it oscillates.
@@ -139,12 +138,6 @@ def window_padding(ends: str, repeat: int = 1, reflect: bool = False) -> Padding
     if reflect:
         return Padding(1, 1, "reflect")
     return Padding(repeat, repeat, "repeat")
-
-
-def pad_points(points: np.ndarray, ends: str, repeat: int = 1, reflect: bool = False) -> np.ndarray:
-    """The whole padded point list (for inspection and tests)."""
-    padding = window_padding(ends, repeat, reflect)
-    return padding.rows(points, 0, len(points) + padding.before + padding.after)
 
 
 # ------------------------------------------------------------- segment functions

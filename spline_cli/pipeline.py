@@ -14,13 +14,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, BinaryIO
 
 import numpy as np
 
-from .curves import CURVE_TYPES, END_POLICIES, POLYNOMIAL_WARN_POINTS, CurveSpec, plan
+from .curves import POLYNOMIAL_WARN_POINTS, CurveSpec, plan
 from .errors import DataError
 from .model import ControlCurve
+from .names import CURVE_TYPES, END_POLICIES
 from .progress import NO_PROGRESS, NoProgress, describe_inputs
 from .readers import read_curves
 from .sampling import CHUNK_SEGMENTS, sample_blocks
@@ -144,7 +146,7 @@ def sample_curves(
                     " oscillates wildly between the points (the lecture's argument for splines);"
                     " consider --type cardinal"
                 )
-            blocks = _located(curve, context, curve_plan, samples, options.chunk_segments)
+            blocks = _locate(curve, context, partial(sample_blocks, curve_plan, samples, options.chunk_segments))
             if resampled is not None:
                 blocks, samples = _already_sampled(resampled), None
             if options.fields is not None:  # the chosen columns, along the coordinates
@@ -172,19 +174,6 @@ def sample_curves(
 
 def _already_sampled(points: np.ndarray):
     return lambda: iter((points,))
-
-
-def _located(curve: ControlCurve, context: str, curve_plan, samples: int, chunk_segments: int):
-    """A factory of sample-block iterators whose errors name the curve."""
-
-    def blocks():
-        try:
-            yield from sample_blocks(curve_plan, samples, chunk_segments)
-        except DataError as error:
-            error.message = context + error.message
-            raise error.located(curve.source, curve.line) from None
-
-    return blocks
 
 
 def _locate(curve: ControlCurve, context: str, factory):

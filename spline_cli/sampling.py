@@ -34,15 +34,6 @@ def check_finite(values: np.ndarray) -> None:
         raise DataError("the curve leaves the range of double precision numbers (values too large)")
 
 
-def sample_parameters(curve: Piecewise, samples_per_segment: int) -> tuple[np.ndarray, np.ndarray]:
-    """Segment index and local u of every sample, the last one at u = 1."""
-    n = samples_per_segment
-    count = curve.segment_count * n
-    segment = np.append(np.arange(count) // n, curve.segment_count - 1)
-    u = np.append((np.arange(count) % n) / n, 1.0)
-    return segment, u
-
-
 #: Segments evaluated and written at a time: small enough for flat memory,
 #: large enough that numpy's per-call overhead vanishes.
 CHUNK_SEGMENTS = 4096

@@ -17,9 +17,6 @@ from .errors import DataError
 from .numfmt import format_number, format_rows, prepare
 from .readers import coordinate_names
 
-OUTPUT_FORMATS = ("csv", "svg", "json")
-OVERLAYS = ("control", "points", "tangents", "joints", "curvature")
-SVG_STYLES = ("polyline", "path")
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
 #: Characters that XML 1.0 cannot carry, even escaped (they become U+FFFD in an SVG title).
@@ -50,11 +47,6 @@ class SampledCurve:
     count: int | None = None
     plan: Any = None
     samples_per_segment: int | None = None
-
-    @classmethod
-    def from_points(cls, label: Any, points: np.ndarray, control: Any, closed: bool = False) -> SampledCurve:
-        """A curve whose samples are already in one array."""
-        return cls(label, lambda: iter((points,)), control, int(points.shape[1]), closed)
 
     @property
     def points(self) -> np.ndarray:
