@@ -2,9 +2,17 @@
 
     python samples/run_cases.py OUTDIR
 
-writes OUTDIR/<case>.csv and OUTDIR/<case>.svg for each case.  `make demo`
-writes build/, `make golden` regenerates tests/golden/.  tests/test_golden.py
-reads the same manifest through ``read_manifest`` and ``Case.arguments``.
+writes OUTDIR/<case>.<format> for each case and each of its formats (csv and
+svg unless the line says otherwise).  `make demo` writes build/, `make golden`
+regenerates tests/golden/.  tests/test_golden.py reads the same manifest
+through ``read_manifest`` and ``Case.arguments``.
+
+Two runner directives may follow the input on a manifest line; they are not
+passed to spline-cli:
+
+    @formats=csv,json   write these formats instead of csv and svg
+    @command=info       run ``spline-cli info`` (formats txt, or json for
+                        ``info --json``) instead of ``convert``
 """
 
 from __future__ import annotations
@@ -21,8 +29,10 @@ from pathlib import Path
 SAMPLES = Path(__file__).resolve().parent
 ROOT = SAMPLES.parent
 MANIFEST = SAMPLES / "cases.txt"
-#: Every case is written in each of these formats.
+#: A case is written in each of these formats unless it says otherwise.
 FORMATS = ("csv", "svg")
+#: The formats each command can write.
+COMMAND_FORMATS = {"convert": ("csv", "svg", "json"), "info": ("txt", "json")}
 #: The runner chooses where and in which format a case is written.
 RESERVED_OPTIONS = ("-o", "--output", "--to", "--out-dir")
 CASE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*\Z")
@@ -30,21 +40,32 @@ CASE_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*\Z")
 
 @dataclass(frozen=True)
 class Case:
-    """One manifest line: the outputs are <name>.csv and <name>.svg."""
+    """One manifest line: the outputs are <name>.<format> for each format."""
 
     name: str
     input: Path
     options: tuple[str, ...]
     line: int
+    formats: tuple[str, ...] = FORMATS
+    command_name: str = "convert"
 
     def arguments(self, fmt: str, output: str = "-") -> list[str]:
-        """The ``spline-cli`` arguments that convert this case into ``fmt``."""
+        """The ``spline-cli`` arguments that write this case in ``fmt``
+        (``info`` always writes to standard output)."""
+        if self.command_name == "info":
+            # The report names its input: relative to the repository's root
+            # (the runner's working folder), so the golden file does not
+            # depend on where the repository was cloned.
+            shown = self.input.relative_to(ROOT) if self.input.is_relative_to(ROOT) else self.input
+            return ["info", str(shown), *self.options, *(["--json"] if fmt == "json" else [])]
         return ["convert", str(self.input), *self.options, "--to", fmt, "-o", output]
 
     def command(self, fmt: str) -> str:
         """The command a person can paste to see this case's output."""
         shown = self.input.relative_to(ROOT) if self.input.is_relative_to(ROOT) else self.input
-        return shlex.join(["spline-cli", "convert", str(shown), *self.options, "--to", fmt])
+        words = self.arguments(fmt)
+        words[1] = str(shown)
+        return shlex.join(["spline-cli", *(words[:-2] if words[-2] == "-o" else words)])
 
 
 def _is_reserved(option: str) -> bool:
@@ -70,6 +91,18 @@ def read_manifest(path: Path = MANIFEST) -> list[Case]:
         if len(words) < 2:
             raise ValueError(f"{where}: expected <case-name> <input-file> [options...]")
         name, input_name, *options = words
+        directives = dict(word[1:].split("=", 1) for word in options if word.startswith("@") and "=" in word)
+        options = [word for word in options if not word.startswith("@")]
+        unknown = sorted(set(directives) - {"formats", "command"})
+        if unknown or len(directives) != sum(word.startswith("@") for word in words[2:]):
+            raise ValueError(f"{where}: runner directives are @formats=... and @command=...")
+        command_name = directives.get("command", "convert")
+        if command_name not in COMMAND_FORMATS:
+            raise ValueError(f"{where}: @command must be one of {', '.join(COMMAND_FORMATS)}")
+        default = FORMATS if command_name == "convert" else ("txt",)
+        formats = tuple(directives["formats"].split(",")) if "formats" in directives else default
+        if not formats or not set(formats) <= set(COMMAND_FORMATS[command_name]):
+            raise ValueError(f"{where}: {command_name} writes {', '.join(COMMAND_FORMATS[command_name])}")
         if not CASE_NAME.match(name):
             raise ValueError(f"{where}: case name {name!r} must be letters, digits, '.', '_' or '-'")
         if name in names:
@@ -81,7 +114,7 @@ def read_manifest(path: Path = MANIFEST) -> list[Case]:
         if reserved:
             raise ValueError(f"{where}: {reserved[0]} is set by the runner (every case is written as csv and svg)")
         names[name] = number
-        cases.append(Case(name, input_path.resolve(), tuple(options), number))
+        cases.append(Case(name, input_path.resolve(), tuple(options), number, formats, command_name))
     return cases
 
 
@@ -90,12 +123,14 @@ def run_case(case: Case, fmt: str, out_dir: Path) -> str | None:
     text if it failed, else None."""
     target = out_dir / f"{case.name}.{fmt}"
     command = [sys.executable, "-m", "spline_cli", *case.arguments(fmt, str(target))]
-    result = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
+    result = subprocess.run(command, cwd=ROOT, capture_output=True)
     if result.returncode != 0:
-        message = result.stderr.strip().replace("\n", "\n    ") or "no message"
+        message = result.stderr.decode("utf-8", "replace").strip().replace("\n", "\n    ") or "no message"
         return f"exit status {result.returncode}:\n    {message}"
+    if case.command_name == "info":  # a report on standard output
+        target.write_bytes(result.stdout)
     if result.stderr:  # warnings
-        sys.stderr.write(f"{case.name}.{fmt}: {result.stderr}")
+        sys.stderr.write(f"{case.name}.{fmt}: {result.stderr.decode('utf-8', 'replace')}")
     return None
 
 
@@ -110,7 +145,7 @@ def main(argv: list[str]) -> int:
         print(f"run_cases: error: {error}", file=sys.stderr)
         return 1
     out_dir.mkdir(parents=True, exist_ok=True)
-    jobs = [(case, fmt) for case in cases for fmt in FORMATS]
+    jobs = [(case, fmt) for case in cases for fmt in case.formats]
     with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
         errors = list(pool.map(lambda job: run_case(*job, out_dir), jobs))
     failures = [

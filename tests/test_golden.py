@@ -12,6 +12,7 @@ import csv
 import difflib
 import importlib.util
 import io
+import os
 import sys
 from pathlib import Path
 
@@ -41,12 +42,20 @@ def _load_run_cases():
 
 run_cases = _load_run_cases()
 CASES = run_cases.read_manifest()
-OUTPUTS = [pytest.param(case, fmt, id=f"{case.name}.{fmt}") for case in CASES for fmt in run_cases.FORMATS]
+OUTPUTS = [pytest.param(case, fmt, id=f"{case.name}.{fmt}") for case in CASES for fmt in case.formats]
+#: Cases drawn both as CSV and as polylines: the drawing carries the CSV's numbers.
+POLYLINE_CASES = [case for case in CASES if {"csv", "svg"} <= set(case.formats) and "path" not in case.options]
 
 
 def convert(case, fmt: str) -> bytes:
-    """The case's output in ``fmt``, from the real command, in memory."""
-    result = CliRunner().invoke(cli, case.arguments(fmt, "-"))
+    """The case's output in ``fmt``, from the real command, in memory (run
+    from the repository's root, as samples/run_cases.py runs it)."""
+    here = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        result = CliRunner().invoke(cli, case.arguments(fmt, "-"))
+    finally:
+        os.chdir(here)
     if result.exit_code != 0:
         pytest.fail(
             f"{case.command(fmt)} exited with {result.exit_code}:\n{result.stderr}{result.exception or ''}",
@@ -105,7 +114,7 @@ def _csv_curves(case) -> dict[str, list[str]]:
     return curves
 
 
-@pytest.mark.parametrize("case", CASES, ids=[case.name for case in CASES])
+@pytest.mark.parametrize("case", POLYLINE_CASES, ids=[case.name for case in POLYLINE_CASES])
 def test_golden_svg_is_well_formed_with_one_polyline_per_curve(case):
     root = etree.fromstring(golden_path(case, "svg").read_bytes())
     assert root.tag == SVG + "svg" and root.get("version") == "1.1"
@@ -137,6 +146,6 @@ def test_the_cases_cover_at_least_twelve_inputs():
 
 
 def test_every_golden_file_belongs_to_a_case():
-    expected = {golden_path(case, fmt).name for case in CASES for fmt in run_cases.FORMATS}
+    expected = {golden_path(case, fmt).name for case in CASES for fmt in case.formats}
     stray = sorted(path.name for path in GOLDEN.iterdir() if path.name not in expected)
     assert not stray, f"no case in samples/cases.txt writes {stray}: delete them or add the cases"

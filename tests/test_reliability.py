@@ -369,9 +369,10 @@ sys.modules["run_cases"] = run_cases
 spec.loader.exec_module(run_cases)
 compared = 0
 for case in run_cases.read_manifest():
-    for fmt in run_cases.FORMATS:
+    for fmt in case.formats:
         golden = Path("tests/golden") / f"{case.name}.{fmt}"
-        for chunking in ([], ["--chunk-segments", "1"], ["--chunk-segments", "7"]):
+        chunkings = [[], ["--chunk-segments", "1"], ["--chunk-segments", "7"]] if case.command_name == "convert" else [[]]
+        for chunking in chunkings:
             result = CliRunner().invoke(cli, case.arguments(fmt, "-") + chunking)
             if result.exit_code != 0 or result.stdout_bytes != golden.read_bytes():
                 print("DIFFERS", case.name, fmt, *chunking)
@@ -409,7 +410,7 @@ def test_the_console_script_gives_the_golden_bytes_in_separate_processes(tmp_pat
                                    timeout=120, check=False)
         return case, fmt, completed
 
-    jobs = [(case, fmt, threads) for case in cases for fmt in run_cases.FORMATS for threads in ("1", "2")]
+    jobs = [(case, fmt, threads) for case in cases for fmt in case.formats for threads in ("1", "2")]
     with ThreadPoolExecutor(max_workers=4) as pool:
         for case, fmt, completed in pool.map(convert, jobs):
             assert completed.returncode == 0, completed.stderr
