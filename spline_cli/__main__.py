@@ -1,3 +1,3 @@
-from .cli import main
+from spline_cli.cli import main
 
 main()

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from spline_cli.basis import (
+from spline_cli.model.basis import (
     BSPLINE_SCALE,
     M_BSpline,
     M_Cardinal,

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from spline_cli.curves import CurveSpec, build
-from spline_cli.errors import DataError
-from spline_cli.model import ControlCurve
-from spline_cli.sampling import sample
+from spline_cli.curves.plan import CurveSpec, build
+from spline_cli.common.errors import DataError
+from spline_cli.model.control import ControlCurve
+from spline_cli.sampling.uniform import sample
 
 TYPES = ["hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear"]
 ENDS = ["open", "double", "clamped", "closed"]

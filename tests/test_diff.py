@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from spline_cli import diffing
-from spline_cli.cli import cli
+from spline_cli.analysis import diff as diffing
+from spline_cli.cli.app import cli
 
 FORMATS = ("csv", "json", "svg")
 POINTS = "0 0\n1 2\n3 1\n4 4\n6 0\n"

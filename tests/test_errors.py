@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from spline_cli.cli import cli
+from spline_cli.cli.app import cli
 
 PRECIOUS = b"an existing output file\nthat a failed run must not touch\n"
 TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
@@ -399,8 +399,8 @@ def test_output_that_is_also_the_input_is_bad_usage(workdir):
 
 
 def test_failure_while_writing_leaves_the_existing_file_and_no_temporary(workdir, monkeypatch):
-    from spline_cli import pipeline
-    from spline_cli.errors import DataError
+    from spline_cli.pipeline import convert as pipeline
+    from spline_cli.common.errors import DataError
 
     def half_written(stream, sampled, fmt, options):
         stream.write(b"x,y\n0.0,0.0\n")
@@ -411,7 +411,7 @@ def test_failure_while_writing_leaves_the_existing_file_and_no_temporary(workdir
 
 
 def test_unexpected_failure_while_writing_is_an_internal_error_without_traceback(workdir, monkeypatch):
-    from spline_cli import pipeline
+    from spline_cli.pipeline import convert as pipeline
 
     def broken(stream, sampled, fmt, options):
         stream.write(b"x,y\n")
@@ -424,7 +424,7 @@ def test_unexpected_failure_while_writing_is_an_internal_error_without_traceback
 
 
 def test_interrupt_while_writing_leaves_the_existing_file_and_no_temporary(workdir, monkeypatch):
-    from spline_cli import pipeline
+    from spline_cli.pipeline import convert as pipeline
 
     def interrupted(stream, sampled, fmt, options):
         stream.write(b"x,y\n")

@@ -15,12 +15,12 @@ import pytest
 from click.testing import CliRunner
 from scipy.interpolate import CubicHermiteSpline, CubicSpline, PchipInterpolator
 
-from spline_cli.cli import cli
-from spline_cli.curves import CurveSpec, build, plan, segment_count
-from spline_cli.families import solve_cyclic, solve_tridiagonal
-from spline_cli.model import ControlCurve
-from spline_cli.pipeline import ConvertOptions, sample_curves
-from spline_cli.sampling import sample, sample_blocks
+from spline_cli.cli.app import cli
+from spline_cli.curves.plan import CurveSpec, build, plan, segment_count
+from spline_cli.curves.families import solve_cyclic, solve_tridiagonal
+from spline_cli.model.control import ControlCurve
+from spline_cli.pipeline.convert import ConvertOptions, sample_curves
+from spline_cli.sampling.uniform import sample, sample_blocks
 
 N = 8  # samples per segment
 RNG = np.random.default_rng(6)

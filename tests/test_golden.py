@@ -20,7 +20,7 @@ import pytest
 from click.testing import CliRunner
 from lxml import etree
 
-from spline_cli.cli import cli
+from spline_cli.cli.app import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "samples"

@@ -19,12 +19,13 @@ from click.testing import CliRunner
 from scipy.integrate import quad
 from scipy.spatial import ConvexHull, Delaunay
 
-from spline_cli import inspect
-from spline_cli.cli import cli
-from spline_cli.curves import CurveSpec, build, hermite_segments
-from spline_cli.model import ControlCurve, PiecewiseCubic
+from spline_cli.analysis import info as inspect
+from spline_cli.cli.app import cli
+from spline_cli.curves.plan import CurveSpec, build, hermite_segments
+from spline_cli.model.control import ControlCurve
 
 # Generic points: no three consecutive ones collinear, uneven spacing.
+from spline_cli.model.cubic import PiecewiseCubic
 ZIGZAG = [(0.0, 0.0), (1.0, 2.0), (3.0, 1.0), (4.0, 4.0), (6.0, 0.5), (7.0, 3.0), (9.5, 2.0)]
 ENDS = ("open", "double", "clamped", "closed")
 

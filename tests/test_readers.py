@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from spline_cli.errors import DataError
-from spline_cli.readers import STDIN_NAME, detect_format, parse_bytes, parse_csv, parse_json
+from spline_cli.common.errors import DataError
+from spline_cli.read.readers import STDIN_NAME, detect_format, parse_bytes, parse_csv, parse_json
 
 
 def points_of(curve) -> list[list[float]]:

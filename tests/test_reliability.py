@@ -22,7 +22,7 @@ import pytest
 from click.testing import CliRunner
 from lxml import etree
 
-from spline_cli.cli import cli
+from spline_cli.cli.app import cli
 
 ROOT = Path(__file__).resolve().parent.parent
 PRECIOUS = b"an existing output file\nthat a failed run must not touch\n"
@@ -57,7 +57,7 @@ def assert_untouched(directory: Path, *names: str) -> None:
 
 
 def test_an_unforeseen_exception_in_the_builder_is_an_internal_error_without_traceback(workdir, monkeypatch):
-    from spline_cli import pipeline
+    from spline_cli.pipeline import convert as pipeline
 
     def broken(curve, spec):
         raise RuntimeError("the builder broke")
@@ -70,7 +70,7 @@ def test_an_unforeseen_exception_in_the_builder_is_an_internal_error_without_tra
 
 
 def test_an_unforeseen_exception_in_the_reader_is_an_internal_error(workdir, monkeypatch):
-    from spline_cli import readers
+    from spline_cli.read import readers
 
     def broken(text, warn):
         raise KeyError("points")
@@ -83,7 +83,7 @@ def test_an_unforeseen_exception_in_the_reader_is_an_internal_error(workdir, mon
 
 
 def test_debug_shows_the_traceback_of_an_internal_error(workdir, monkeypatch):
-    from spline_cli import curves
+    from spline_cli.curves import plan as curves
 
     def broken(*args, **kwargs):
         raise RuntimeError("sampling broke")
@@ -268,7 +268,7 @@ def test_output_naming_an_input_by_another_path_is_refused(workdir, spelling):
 
 def test_a_directory_that_refuses_new_files_is_a_clear_error(workdir, monkeypatch):
     # tests run as root, which chmod cannot stop: the refusal is simulated
-    from spline_cli import output
+    from spline_cli.writers import atomic as output
 
     def refused(*args, **kwargs):
         raise PermissionError(errno.EACCES, "Permission denied")
@@ -306,7 +306,7 @@ class FullDisk:
 
 @pytest.mark.parametrize("fmt", ["csv", "json", "svg"])
 def test_a_full_disk_mid_way_is_a_clear_error_and_nothing_half_written(workdir, monkeypatch, fmt):
-    from spline_cli import output
+    from spline_cli.writers import atomic as output
 
     real_fdopen = os.fdopen
     monkeypatch.setattr(output.os, "fdopen", lambda fd, mode: FullDisk(real_fdopen(fd, mode), 50_000))
@@ -318,7 +318,7 @@ def test_a_full_disk_mid_way_is_a_clear_error_and_nothing_half_written(workdir, 
 
 
 def test_a_failing_rename_is_a_clear_error_and_removes_the_temporary(workdir, monkeypatch):
-    from spline_cli import output
+    from spline_cli.writers import atomic as output
 
     def cross_device(source, target):
         raise OSError(errno.EXDEV, "Invalid cross-device link")
@@ -332,7 +332,7 @@ def test_a_failing_rename_is_a_clear_error_and_removes_the_temporary(workdir, mo
 
 @pytest.mark.parametrize("jobs", ["1", "2"])
 def test_out_dir_goes_on_after_a_file_that_cannot_be_written(workdir, monkeypatch, jobs):
-    from spline_cli import output
+    from spline_cli.writers import atomic as output
 
     real_replace = os.replace
 
@@ -362,7 +362,7 @@ DETERMINISM_SCRIPT = r"""
 import importlib.util, sys
 from pathlib import Path
 from click.testing import CliRunner
-from spline_cli.cli import cli
+from spline_cli.cli.app import cli
 spec = importlib.util.spec_from_file_location("run_cases", "samples/run_cases.py")
 run_cases = importlib.util.module_from_spec(spec)
 sys.modules["run_cases"] = run_cases
@@ -475,7 +475,7 @@ def test_converting_never_opens_a_socket(monkeypatch):
 
 @pytest.mark.parametrize("stdin", [True, False], ids=["stdin", "file"])
 def test_json_larger_than_the_limit_is_refused_clearly(workdir, monkeypatch, stdin):
-    from spline_cli import readers
+    from spline_cli.read import readers
 
     monkeypatch.setattr(readers, "MAX_JSON_BYTES", 100)
     text = json.dumps({"points": [[i, i] for i in range(20)]})
@@ -495,7 +495,7 @@ def test_json_larger_than_the_limit_is_refused_clearly(workdir, monkeypatch, std
 
 
 def test_json_exactly_at_the_size_limit_is_read(monkeypatch):
-    from spline_cli import readers
+    from spline_cli.read import readers
 
     text = json.dumps([[0, 0], [1, 1]]).encode()
     monkeypatch.setattr(readers, "MAX_JSON_BYTES", len(text))

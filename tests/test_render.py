@@ -16,7 +16,7 @@ import pytest
 from click.testing import CliRunner
 from lxml import etree
 
-from spline_cli.cli import cli
+from spline_cli.cli.app import cli
 
 MISSING = "{} (the test extra) is not installed: pip install -e '.[test]'"
 resvg_py = pytest.importorskip("resvg_py", reason=MISSING.format("resvg-py"))

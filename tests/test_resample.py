@@ -14,12 +14,12 @@ import pytest
 from click.testing import CliRunner
 from scipy.integrate import quad
 
-from spline_cli.cli import cli
-from spline_cli.curves import CurveSpec, build
-from spline_cli.model import ControlCurve
-from spline_cli.readers import parse_csv
-from spline_cli.resample import by_spacing, by_tolerance, spacing_parameters
-from spline_cli.sampling import sample
+from spline_cli.cli.app import cli
+from spline_cli.curves.plan import CurveSpec, build
+from spline_cli.model.control import ControlCurve
+from spline_cli.read.readers import parse_csv
+from spline_cli.sampling.resample import by_spacing, by_tolerance, spacing_parameters
+from spline_cli.sampling.uniform import sample
 
 RNG = np.random.default_rng(60)
 WAVE = np.column_stack([np.arange(8.0), np.sin(np.arange(8.0)) * 3.0])

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from spline_cli.cli import cli
-from spline_cli.errors import DataError
-from spline_cli.readers import detect_format, parse_bytes, read_curves
+from spline_cli.cli.app import cli
+from spline_cli.common.errors import DataError
+from spline_cli.read.readers import detect_format, parse_bytes, read_curves
 
 ROOT = Path(__file__).resolve().parent.parent
 SVG_OPEN = '<svg xmlns="http://www.w3.org/2000/svg">'

@@ -13,8 +13,8 @@ import pytest
 from click.testing import CliRunner
 from lxml import etree
 
-from spline_cli.cli import cli
-from spline_cli.colors import parse_color
+from spline_cli.cli.app import cli
+from spline_cli.writers.colors import parse_color
 
 SVG = "{http://www.w3.org/2000/svg}"
 WAVE = "x,y\n0,0\n1,2\n2,0.5\n3,2.5\n4,1\n5,2\n"
@@ -354,7 +354,7 @@ def test_gallery_draws_every_curve_type_under_every_end_policy_and_the_tensions(
     import importlib.util
     from pathlib import Path
 
-    from spline_cli.curves import CURVE_TYPES, END_POLICIES
+    from spline_cli.curves.plan import CURVE_TYPES, END_POLICIES
 
     script = Path(__file__).resolve().parent.parent / "docs" / "make_gallery.py"
     spec = importlib.util.spec_from_file_location("make_gallery", script)

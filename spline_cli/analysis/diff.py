@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DataError
-from .readers import coordinate_names, decode_text, parse_number, read_source
+from spline_cli.common.errors import DataError
+from spline_cli.read.readers import coordinate_names, decode_text, parse_number, read_source
 
 FORMATS = ("csv", "json", "svg")
 EXTENSIONS = {".csv": "csv", ".json": "json", ".svg": "svg"}

@@ -19,14 +19,14 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from .curves import POLYNOMIAL_WARN_POINTS, CurveSpec, plan
-from .errors import DataError
-from .model import ControlCurve
-from .names import CURVE_TYPES, END_POLICIES
-from .progress import NO_PROGRESS, NoProgress, describe_inputs
-from .readers import read_curves
-from .sampling import CHUNK_SEGMENTS, sample_blocks
-from .writers import SampledCurve, SvgOptions, write_csv, write_json, write_svg
+from spline_cli.curves.plan import POLYNOMIAL_WARN_POINTS, CurveSpec, plan
+from spline_cli.common.errors import DataError
+from spline_cli.model.control import ControlCurve
+from spline_cli.common.names import CURVE_TYPES, END_POLICIES
+from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
+from spline_cli.read.readers import read_curves
+from spline_cli.sampling.uniform import CHUNK_SEGMENTS, sample_blocks
+from spline_cli.writers.formats import SampledCurve, SvgOptions, write_csv, write_json, write_svg
 
 DEFAULTS: dict[str, Any] = {
     "type": "cardinal",
@@ -129,7 +129,7 @@ def sample_curves(
             curve_plan = plan(curve, spec)
             resampled = parameters = None
             if options.spacing is not None or options.tolerance is not None:
-                from .resample import resample_with_parameters  # only then: it needs inspect's arc length
+                from spline_cli.sampling.resample import resample_with_parameters  # only then: it needs inspect's arc length
 
                 resampled, *parameters = resample_with_parameters(curve_plan, options.spacing, options.tolerance,
                                                                   options.max_samples)
@@ -150,7 +150,7 @@ def sample_curves(
             if resampled is not None:
                 blocks, samples = _already_sampled(resampled), None
             if options.fields is not None:  # the chosen columns, along the coordinates
-                from .fields import check_fields, field_blocks
+                from spline_cli.analysis.fields import check_fields, field_blocks
 
                 check_fields(options.fields, curve.dims)
                 blocks = _locate(curve, context, field_blocks(curve_plan, options.fields, samples, blocks,
@@ -192,7 +192,7 @@ def _locate(curve: ControlCurve, context: str, factory):
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
     if options.fields is not None:
-        from . import fields
+        from spline_cli.analysis import fields
 
         if fmt not in ("csv", "json"):
             raise ValueError("--fields applies to CSV and JSON output")
@@ -235,7 +235,7 @@ def convert(
     each stage and of every block of samples written (spline_cli.progress)."""
     from dataclasses import replace
 
-    from .output import atomic_output
+    from spline_cli.writers.atomic import atomic_output
 
     progress.phase(describe_inputs(inputs))
     curves = read_all(inputs, input_format, options, warn)

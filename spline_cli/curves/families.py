@@ -29,7 +29,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .errors import DataError
+from spline_cli.common.errors import DataError
 
 #: Recurrence factors below this are dropped (eps^2: far below rounding).
 NEGLIGIBLE = 2.0**-104
@@ -189,7 +189,7 @@ def monotone_segments(zero_ends: bool) -> Callable:
     dy/dx m_k, m_{k+1}: tangents (h_k, h_k m) per unit of u.  Its knot
     interval is h_k, so the global parameter t is x - x_0.
     """
-    from .curves import hermite_segments, windows
+    from spline_cli.curves.plan import hermite_segments, windows
 
     def segments(padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         local, origin = windows(padded)

@@ -33,8 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DataError
-from .model import BarycentricPolynomial, ControlCurve, PiecewiseCubic
+from spline_cli.common.errors import DataError
+from spline_cli.model.barycentric import BarycentricPolynomial
+from spline_cli.model.control import ControlCurve
+from spline_cli.model.cubic import PiecewiseCubic
 
 Piecewise = PiecewiseCubic | BarycentricPolynomial
 
@@ -527,7 +529,7 @@ def inspect_curve(
     tolerance: float = DEFAULT_TOLERANCE,
 ) -> CurveInfo:
     """Measure a built curve (``curve``, from ``curves.build``) of ``control``."""
-    from .sampling import sample
+    from spline_cli.sampling.uniform import sample
 
     points = np.asarray(control.points, dtype=float)
     # Overflow in a measurement shows as inf / null in the report, not as warnings.
@@ -565,8 +567,8 @@ def inspect_curves(curves: list[ControlCurve], options: Any, tolerance: float = 
                    max_samples: int | None = None) -> list[CurveInfo]:
     """Build and measure every curve with convert's option precedence
     (``options``: a pipeline.ConvertOptions); errors name file, line and curve."""
-    from .curves import build
-    from .pipeline import resolve
+    from spline_cli.curves.plan import build
+    from spline_cli.pipeline.convert import resolve
 
     several = len(curves) > 1
     infos = []
@@ -674,7 +676,7 @@ def _jump_note(joints: list[Joint]) -> str:
 
 def format_text(info: CurveInfo) -> str:
     """The human-readable report of one curve."""
-    from .readers import coordinate_names
+    from spline_cli.read.readers import coordinate_names
 
     kind = info.curve_type
     if kind == "cardinal":

@@ -24,10 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from .basis import BSPLINE_SCALE, M_BSpline, M_Cardinal, M_Hermite, apply_basis, cardinal_scale
-from .errors import DataError
-from .model import BarycentricPolynomial, ControlCurve, PiecewiseCubic
-from .names import CURVE_TYPES, END_POLICIES
+from spline_cli.model.basis import BSPLINE_SCALE, M_BSpline, M_Cardinal, M_Hermite, apply_basis, cardinal_scale
+from spline_cli.common.errors import DataError
+from spline_cli.model.barycentric import BarycentricPolynomial
+from spline_cli.model.control import ControlCurve
+from spline_cli.model.cubic import PiecewiseCubic
+from spline_cli.common.names import CURVE_TYPES, END_POLICIES
 
 #: Types for which --ends zero (zero end tangents, as d3-shape) is defined.
 ZERO_END_TYPES = ("cardinal", "catmull-rom", "natural", "monotone")
@@ -380,7 +382,7 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
         return PolynomialPlan(BarycentricPolynomial(points.copy(), barycentric_weights(n)))
     pairs = Padding(0, 1, "loop") if closed else Padding()
     if kind in ("natural", "monotone"):
-        from . import families  # only for these types: a lighter start-up for the others
+        from spline_cli.curves import families  # only for these types: a lighter start-up for the others
     if kind == "natural":  # global: the tangents of the whole curve from one tridiagonal solve
         points = np.asarray(points, dtype=float)
         with np.errstate(all="ignore"):  # an overflow is reported when sampled

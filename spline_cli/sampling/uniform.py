@@ -7,8 +7,9 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from .errors import DataError
-from .model import BarycentricPolynomial, PiecewiseCubic
+from spline_cli.common.errors import DataError
+from spline_cli.model.barycentric import BarycentricPolynomial
+from spline_cli.model.cubic import PiecewiseCubic
 
 Piecewise = PiecewiseCubic | BarycentricPolynomial
 

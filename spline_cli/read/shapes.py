@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import DataError
-from .model import ControlCurve
+from spline_cli.common.errors import DataError
+from spline_cli.model.control import ControlCurve
 
 Warn = Callable[[str], None]
 
@@ -396,7 +396,7 @@ def _apply(transform: tuple[float, ...], points: np.ndarray, where: _Element) ->
 
 def parse_geojson(data: bytes, warn: Warn) -> list[ControlCurve]:
     """The curves of a GeoJSON text."""
-    from .readers import decode_text, load_json
+    from spline_cli.read.readers import decode_text, load_json
 
     document = load_json(decode_text(data))
     if not isinstance(document, dict) or document.get("type") not in GEOJSON_TYPES:
@@ -438,7 +438,7 @@ def _feature_curves(feature: Any, where: str, warn: Warn) -> list[ControlCurve]:
 
 def _feature_id(feature: dict, prefix: str) -> Any:
     """The Feature's "id", else its properties' "name", else None (its position)."""
-    from .readers import _check_text
+    from spline_cli.read.readers import _check_text
 
     candidates = [(feature.get("id"), prefix + "id")]
     properties = feature.get("properties")
@@ -465,7 +465,7 @@ def _named(lines: list[tuple[np.ndarray, bool]], base_id: Any) -> list[ControlCu
 
 def _geometry_lines(geometry: Any, where: str, warn: Warn) -> list[tuple[np.ndarray, bool]]:
     """((n, dims) positions, closed) for each line or ring of a geometry."""
-    from .readers import _json_rows
+    from spline_cli.read.readers import _json_rows
 
     label = where or "geometry"
     if not isinstance(geometry, dict) or geometry.get("type") not in GEOJSON_GEOMETRIES:

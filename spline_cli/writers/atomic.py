@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import BinaryIO
 
-from .errors import DataError
+from spline_cli.common.errors import DataError
 
 
 def _umask() -> int:

@@ -40,8 +40,8 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from .errors import DataError
-from .model import horner
+from spline_cli.common.errors import DataError
+from spline_cli.model.cubic import horner
 
 #: The names --fields knows, besides the coordinates x, y, z, x4, ... and
 #: their derivatives dx, ..., ddx, ...
@@ -107,7 +107,7 @@ def value_fields(fields: tuple[str, ...]) -> tuple[str, ...]:
 
 def speed_of(first: np.ndarray) -> np.ndarray:
     """|P'(t)|: (rows,)."""
-    from .inspect import _norms
+    from spline_cli.analysis.info import _norms
 
     return _norms(first)
 
@@ -120,7 +120,7 @@ def curvature_of(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     P'' by b, up to the factor b / a^2: each is scaled by its largest
     component first, so that no power overflows or underflows.
     """
-    from .inspect import _norms
+    from spline_cli.analysis.info import _norms
 
     with np.errstate(all="ignore"):
         a = np.max(np.abs(first), axis=1)
@@ -171,7 +171,7 @@ def _block_curve(curve_plan, first: int, stop: int):
     if hasattr(curve_plan, "piece"):
         with np.errstate(all="ignore"):
             return curve_plan.piece(first, stop)
-    from .resample import SubPieces
+    from spline_cli.sampling.resample import SubPieces
 
     count = stop - first
     return SubPieces(curve_plan.build(), np.arange(first, stop), np.zeros(count), np.ones(count))
@@ -201,8 +201,8 @@ class ArcLengths:
     def _block(self, index: int) -> tuple[np.ndarray, np.ndarray | None]:
         """(starts (count + 1,), partial lengths (count, N - 1) or None) of block ``index``."""
         if index not in self.blocks:
-            from .inspect import arc_length
-            from .resample import partial_lengths
+            from spline_cli.analysis.info import arc_length
+            from spline_cli.sampling.resample import partial_lengths
 
             first = index * LENGTH_BLOCK
             stop = min(self.plan.segment_count, first + LENGTH_BLOCK)
@@ -245,7 +245,7 @@ class ArcLengths:
 
     def at(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
         """s at any u of each segment (sorted), in groups of PARTIAL_GROUP samples."""
-        from .resample import partial_lengths
+        from spline_cli.sampling.resample import partial_lengths
 
         s = np.empty(segment.shape[0])
         block = segment // LENGTH_BLOCK
@@ -330,7 +330,7 @@ class FieldColumns:
                 columns.append(self.lengths.uniform(segment, step) if step is not None
                                else self.lengths.at(segment, u))
         values = np.stack(columns, axis=1) if columns else np.empty((len(u), 0))
-        from .sampling import check_finite
+        from spline_cli.sampling.uniform import check_finite
 
         check_finite(values)
         return values
@@ -389,7 +389,7 @@ def _resampled_block(columns: FieldColumns, points: np.ndarray, segment: np.ndar
 def format_columns(values: np.ndarray, fields: tuple[str, ...], precision: int | None,
                    prefix: bytes = b"") -> bytes:
     """Rows of value fields as CSV text; the integer fields without ".0"."""
-    from .numfmt import format_rows
+    from spline_cli.writers.numbers import format_rows
 
     text = format_rows(values, precision)
     integer = [position for position, name in enumerate(fields) if name in INTEGER_FIELDS]
@@ -408,7 +408,7 @@ def format_columns(values: np.ndarray, fields: tuple[str, ...], precision: int |
 
 def write_csv(stream: BinaryIO, curves: list[Any], fields: tuple[str, ...], precision: int | None) -> None:
     """CSV with exactly the chosen columns (``curve`` first when chosen)."""
-    from .writers import _csv_field
+    from spline_cli.writers.formats import _csv_field
 
     values = value_fields(fields)
     stream.write((",".join(fields) + "\n").encode())
@@ -426,8 +426,8 @@ def write_json(stream: BinaryIO, curves: list[Any], fields: tuple[str, ...], pre
     they stream."""
     import tempfile
 
-    from .numfmt import format_rows
-    from .writers import _json_scalar
+    from spline_cli.writers.numbers import format_rows
+    from spline_cli.writers.formats import _json_scalar
 
     values = value_fields(fields)
     coordinates = [position for position, name in enumerate(values) if (where := coordinate_index(name))

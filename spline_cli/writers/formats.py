@@ -13,9 +13,9 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from .errors import DataError
-from .numfmt import format_number, format_rows, prepare
-from .readers import coordinate_names
+from spline_cli.common.errors import DataError
+from spline_cli.writers.numbers import format_number, format_rows, prepare
+from spline_cli.read.readers import coordinate_names
 
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
@@ -257,7 +257,7 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     from svgwrite.path import Path
     from svgwrite.shapes import Polyline
 
-    from . import overlays
+    from spline_cli.writers import overlays
 
     options = options or SvgOptions()
     # --precision rounds the coordinates only: the view, line widths and radii
@@ -429,7 +429,7 @@ def _widen_to_aspect(view: tuple[float, ...], aspect: float) -> tuple[float, ...
 def _comb_text(text: _PointText, curves: list[SampledCurve]) -> list[tuple[int, int]]:
     """Format every curve's curvature comb (teeth, tips) into the spool; one
     scale for the whole drawing, so that the combs compare."""
-    from . import overlays
+    from spline_cli.writers import overlays
 
     x0, y0, x1, y1 = text.bounds()
     extent = max(x1 - x0, y1 - y0)
@@ -447,7 +447,7 @@ def _comb_text(text: _PointText, curves: list[SampledCurve]) -> list[tuple[int, 
 
 def _draw_joints(drawing: Any, root: Any, curves: list[SampledCurve], stroke: float, precision: int | None) -> None:
     """A small square at every joint (segment boundary) of every curve."""
-    from . import overlays
+    from spline_cli.writers import overlays
 
     group = root.add(drawing.g(class_="joints", fill="none", stroke="#333333", stroke_width=format_number(stroke / 2)))
     half = stroke * 2.5
@@ -463,7 +463,7 @@ def _draw_joints(drawing: Any, root: Any, curves: list[SampledCurve], stroke: fl
 def _draw_tangents(drawing: Any, root: Any, curves: list[SampledCurve], stroke: float, precision: int | None) -> None:
     """An arrow from every joint along its tangent (overlays.joints), with an
     arrowhead marker."""
-    from . import overlays
+    from spline_cli.writers import overlays
 
     arrow = drawing.marker(id_="tangent-arrow", insert=(9, 5), size=(8, 8), orient="auto",
                            viewBox="0 0 10 10", markerUnits="strokeWidth")

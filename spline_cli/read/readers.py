@@ -16,9 +16,9 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from .errors import DataError
-from .model import ControlCurve
-from .store import PointStore
+from spline_cli.common.errors import DataError
+from spline_cli.model.control import ControlCurve
+from spline_cli.read.store import PointStore
 
 STDIN_NAME = "<stdin>"
 CSV_EXTENSIONS = {".csv", ".tsv", ".tab", ".txt", ".dat", ".xy", ".xyz"}
@@ -143,7 +143,7 @@ def parse_bytes(
                 raise DataError(JSON_TOO_LARGE)
             curves = parse_json(decode_text(data), warn)
         elif fmt in ("svg", "geojson"):
-            from .shapes import parse_shapes
+            from spline_cli.read.shapes import parse_shapes
 
             curves = parse_shapes(data, fmt, warn)
         else:
@@ -556,7 +556,7 @@ def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
             return curves
         if "points" in document:
             return [_json_curve(document, "", warn)]
-        from .shapes import GEOJSON_TYPES, geojson_curves
+        from spline_cli.read.shapes import GEOJSON_TYPES, geojson_curves
 
         if document.get("type") in GEOJSON_TYPES:
             return geojson_curves(document, warn)

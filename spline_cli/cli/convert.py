@@ -1,204 +1,32 @@
-"""The command line: parse options, call the library, map errors to exit codes.
-
-Exit codes (SPEC section 7): 0 success, 1 bad data, 2 bad usage (click's
-convention), 3 an internal error (a bug: please report it).
-"""
+"""``spline-cli convert``: parse the options, call spline_cli.pipeline."""
 
 from __future__ import annotations
 
-import math
 import os
-import signal
 import sys
-from collections.abc import Iterator
-from contextlib import contextmanager
 
 import click
 
-from . import __version__
-from .helptext import EXAMPLES
-from .names import CURVE_TYPES, END_POLICIES, INPUT_FORMATS, OUTPUT_FORMATS, OVERLAYS, SVG_STYLES
+from spline_cli.cli.helptext import EXAMPLES
+from spline_cli.cli.params import (
+    EXIT_DATA,
+    Colour,
+    FieldList,
+    FiniteFloat,
+    ShowList,
+    catch_termination,
+    curve_options,
+    exit_codes,
+    explicit_settings,
+    say,
+    warner,
+)
+from spline_cli.common.names import OUTPUT_FORMATS, SVG_STYLES
 
 OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
-EXIT_DATA, EXIT_INTERNAL = 1, 3
 
 
-class FiniteFloat(click.ParamType):
-    """A float that is not NaN or infinite, optionally within [low, high]."""
-
-    name = "float"
-
-    def __init__(self, low: float | None = None, high: float | None = None) -> None:
-        self.low, self.high = low, high
-
-    def convert(self, value, param, ctx):
-        if isinstance(value, float):
-            number = value
-        else:
-            try:
-                number = float(value)
-            except ValueError:
-                self.fail(f"{value!r} is not a number", param, ctx)
-        if not math.isfinite(number):
-            self.fail(f"{value!r} is not a finite number", param, ctx)
-        if self.low is not None and number < self.low:
-            bound = f"between {self.low:g} and {self.high:g}" if self.high is not None else f">= {self.low:g}"
-            self.fail(f"{value!r} is not {bound}", param, ctx)
-        if self.high is not None and number > self.high:
-            bound = f"between {self.low:g} and {self.high:g}" if self.low is not None else f"<= {self.high:g}"
-            self.fail(f"{value!r} is not {bound}", param, ctx)
-        return number
-
-
-class ShowList(click.ParamType):
-    """Comma-separated overlay names."""
-
-    name = "list"
-    choices = OVERLAYS
-
-    def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
-        names = tuple(name.strip() for name in value.split(",") if name.strip())
-        for name in names:
-            if name not in self.choices:
-                self.fail(f"unknown overlay {name!r} (choose from {', '.join(self.choices)})", param, ctx)
-        return names
-
-
-class FieldList(click.ParamType):
-    """Comma-separated output fields (spline_cli.fields)."""
-
-    name = "list"
-
-    def convert(self, value, param, ctx):
-        if isinstance(value, tuple):
-            return value
-        from .fields import parse_fields
-
-        try:
-            return parse_fields(value)
-        except ValueError as error:
-            self.fail(str(error), param, ctx)
-
-
-class Colour(click.ParamType):
-    """An SVG colour in a small safe grammar (spline_cli.colors)."""
-
-    name = "colour"
-
-    def convert(self, value, param, ctx):
-        from .colors import parse_color
-
-        try:
-            return parse_color(value)
-        except ValueError as error:
-            self.fail(str(error), param, ctx)
-
-
-def _warn(quiet: bool, progress=None):
-    def warn(message: str) -> None:
-        if not quiet:
-            _say(f"spline-cli: warning: {message}", progress)
-
-    return warn
-
-
-def _say(text: str, progress=None) -> None:
-    """A line on stderr, stepping around a progress bar being drawn there."""
-    if progress is not None and progress.active:
-        progress.message(text)
-    else:
-        click.echo(text, err=True)
-
-
-def _fail(message: str, code: int) -> None:
-    click.echo(f"spline-cli: error: {message}", err=True)
-    sys.exit(code)
-
-
-@contextmanager
-def exit_codes(debug: bool) -> Iterator[None]:
-    """Map what a command raises to SPEC 7's exit codes: bad data is 1 with
-    one line on stderr, an interrupt 130, a bug 3 (traceback only with --debug)."""
-    from .errors import DataError
-
-    try:
-        yield
-    except DataError as error:
-        _fail(str(error), EXIT_DATA)
-    except KeyboardInterrupt:
-        click.echo("spline-cli: interrupted", err=True)
-        sys.exit(130)
-    except MemoryError:
-        _fail("out of memory: the input or the requested samples are too large", EXIT_DATA)
-    except (click.exceptions.Exit, click.ClickException, SystemExit):
-        raise
-    except Exception as error:  # an unforeseen failure is a bug, never a traceback
-        if debug:
-            import traceback
-
-            traceback.print_exc()
-        click.echo(
-            f"spline-cli: internal error: {type(error).__name__}: {error}"
-            " (please report it; --debug shows the traceback)",
-            err=True,
-        )
-        sys.exit(EXIT_INTERNAL)
-
-
-def _on_signal(number, frame):
-    # Unwind normally, so that temporary output files are removed.
-    raise KeyboardInterrupt
-
-
-@click.group(context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"])
-@click.version_option(__version__, "-V", "--version", prog_name="spline-cli")
-def cli() -> None:
-    """Turn control points (CSV or JSON) into splines, written as sampled
-    CSV / JSON or as an SVG drawing.
-
-    Each command's --help explains its options and ends with examples.
-    Shell completion: see the README (_SPLINE_CLI_COMPLETE=bash_source).
-    """
-
-
-#: The options that say which curve to build, shared by convert and info.
-CURVE_OPTIONS = (
-    click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal",
-                 show_default=True, help="Curve type (listed in spline-cli convert --help)."),
-    click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
-                 help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
-    click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
-                 help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
-    click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
-                 help="End policy (listed in spline-cli convert --help)."),
-    click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
-                 help="Samples per segment N: a curve of S segments gives S*N+1 points."),
-    click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),
-                 help="Input format (default: from the extension, stdin is sniffed)."),
-)
-#: (setting, parameter) of the curve options a JSON curve may also set.
-CURVE_SETTINGS = (("type", "curve_type"), ("tension", "tension"), ("alpha", "alpha"), ("ends", "ends"),
-                  ("samples", "samples"))
-
-
-def curve_options(command):
-    """Declare CURVE_OPTIONS on a command, in this order."""
-    for option in reversed(CURVE_OPTIONS):
-        command = option(command)
-    return command
-
-
-def explicit_settings(ctx: click.Context) -> frozenset[str]:
-    """The curve settings given on the command line: they win over a JSON curve's own."""
-    return frozenset(
-        name for name, param in CURVE_SETTINGS
-        if ctx.get_parameter_source(param) is click.core.ParameterSource.COMMANDLINE
-    )
-
-
-@cli.command(epilog=EXAMPLES["convert"])
+@click.command(epilog=EXAMPLES["convert"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
 @click.option("--to", "output_format", type=click.Choice(OUTPUT_FORMATS),
@@ -280,14 +108,14 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
 
     Options given on the command line win over a JSON curve's own options.
     """
-    signal.signal(signal.SIGTERM, _on_signal)
+    catch_termination()
     explicit = explicit_settings(ctx)
     _check_sampling(spacing, tolerance, explicit)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
     inputs = list(inputs) or ["-"]
     with exit_codes(debug):
-        from .pipeline import ConvertOptions, SvgOptions
+        from spline_cli.pipeline.convert import ConvertOptions, SvgOptions
 
         options = ConvertOptions(
             settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
@@ -301,10 +129,10 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
             tolerance=tolerance,
             fields=fields,
         )
-        from .progress import reporter, wanted
+        from spline_cli.pipeline.progress import reporter, wanted
 
         progress = reporter(wanted(show_progress, quiet, output_on_stdout=out_dir is None and output in (None, "-")))
-        warn = _warn(quiet, progress)
+        warn = warner(quiet, progress)
         if fields is not None and output_format == "svg":
             raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
         if out_dir is not None:
@@ -318,7 +146,7 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
         fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
         if fields is not None and fmt == "svg":
             raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
-        from .pipeline import convert as run_conversion
+        from spline_cli.pipeline.convert import convert as run_conversion
 
         with progress:
             run_conversion(inputs, output, input_format, fmt, options, warn, progress)
@@ -345,7 +173,7 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
 
 def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs, progress=None) -> int:
     """One output per input; a bad input is reported and the rest go on."""
-    from .errors import DataError
+    from spline_cli.common.errors import DataError
 
     if "-" in inputs:
         raise click.UsageError("--out-dir needs input files, not standard input")
@@ -361,8 +189,8 @@ def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs, progr
         os.makedirs(out_dir, exist_ok=True)
     except OSError as error:
         raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
-    from .pipeline import available_cores, convert_batch
-    from .progress import NO_PROGRESS
+    from spline_cli.pipeline.convert import available_cores, convert_batch
+    from spline_cli.pipeline.progress import NO_PROGRESS
 
     failures = 0
     pairs = list(targets.items())
@@ -371,21 +199,8 @@ def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs, progr
         for message in messages:
             warn(message)
         if error is not None:
-            _say(f"spline-cli: error: {error}", progress)
+            say(f"spline-cli: error: {error}", progress)
             failures += 1
     return failures
 
 
-def main() -> None:
-    # Die quietly on a closed pipe (`spline-cli ... | head`), like other Unix tools.
-    if hasattr(signal, "SIGPIPE"):
-        signal.signal(signal.SIGPIPE, signal.SIG_DFL)
-    cli(prog_name="spline-cli")
-
-
-# diff and info (issue 5) register themselves on ``cli``; they use the
-# shared options above, so they are imported last.
-from . import commands  # noqa: E402, F401
-
-if __name__ == "__main__":
-    main()

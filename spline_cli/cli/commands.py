@@ -1,9 +1,8 @@
 """The ``diff`` and ``info`` commands (issue 5): parse options, call
 spline_cli.diffing / spline_cli.inspect, map errors to exit codes.
 
-They register themselves on the ``cli`` group of spline_cli.cli, whose
-shared option declarations they use (cli.py imports this module last).  numpy and the library modules are
-imported inside the commands so that ``spline-cli --help`` stays fast.
+spline_cli.cli registers them on the group.  numpy and the library modules
+are imported inside the commands so that ``spline-cli --help`` stays fast.
 """
 
 from __future__ import annotations
@@ -12,8 +11,8 @@ import sys
 
 import click
 
-from .cli import FiniteFloat, _warn, cli, curve_options, exit_codes, explicit_settings
-from .helptext import EXAMPLES
+from spline_cli.cli.params import FiniteFloat, curve_options, exit_codes, explicit_settings, warner
+from spline_cli.cli.helptext import EXAMPLES
 
 EXIT_DIFFERENT = 1
 
@@ -43,7 +42,7 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
     if expected == "-" and actual == "-":
         raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
     with exit_codes(debug):
-        from .diffing import FormatMismatch, diff_files, report_lines
+        from spline_cli.analysis.diff import FormatMismatch, diff_files, report_lines
 
         try:
             left, right, comparison = diff_files(expected, actual, rtol, atol, fmt, listed=max_listed)
@@ -83,15 +82,15 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
     with exit_codes(debug):
         import orjson
 
-        from .inspect import format_text, inspect_curves, to_dict
-        from .pipeline import ConvertOptions, read_all
+        from spline_cli.analysis.info import format_text, inspect_curves, to_dict
+        from spline_cli.pipeline.convert import ConvertOptions, read_all
 
         options = ConvertOptions(
             settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
             explicit=explicit_settings(ctx),
             max_samples=max_samples,
         )
-        curves = read_all(list(inputs) or ["-"], input_format, options, _warn(quiet))
+        curves = read_all(list(inputs) or ["-"], input_format, options, warner(quiet))
         reports = inspect_curves(curves, options, tolerance)
         if as_json:
             document = {"curves": [to_dict(report) for report in reports]}
@@ -100,6 +99,3 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
         else:
             click.echo("\n".join(format_text(report) for report in reports), nl=False)
 
-
-cli.add_command(diff)
-cli.add_command(info)

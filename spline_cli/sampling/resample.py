@@ -21,9 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import DataError
-from .inspect import _norms, arc_length
-from .model import BarycentricPolynomial, PiecewiseCubic, horner
+from spline_cli.common.errors import DataError
+from spline_cli.analysis.info import _norms, arc_length
+from spline_cli.model.barycentric import BarycentricPolynomial
+from spline_cli.model.cubic import PiecewiseCubic, horner
 
 Piecewise = PiecewiseCubic | BarycentricPolynomial
 
@@ -293,7 +294,7 @@ def resample_with_parameters(curve_plan, spacing: float | None, tolerance: float
     (m,), (m,): the last sample, the end point, at u = 1 of the last segment."""
     if spacing is None and tolerance is None:
         return None
-    from .sampling import check_finite
+    from spline_cli.sampling.uniform import check_finite
 
     with np.errstate(all="ignore"):
         curve = curve_plan.build()

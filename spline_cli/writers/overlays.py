@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from .model import horner
-from .sampling import CHUNK_SEGMENTS, check_finite
+from spline_cli.model.cubic import horner
+from spline_cli.sampling.uniform import CHUNK_SEGMENTS, check_finite
 
 #: The longest curvature tooth, as a fraction of the drawing's extent.
 COMB_FRACTION = 0.15

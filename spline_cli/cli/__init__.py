@@ -1,0 +1,19 @@
+"""The command line: a thin click layer over the library.
+
+    app.py       the ``spline-cli`` group and ``main`` (the console script)
+    params.py    option types, the shared curve options, exit-code mapping
+    convert.py   ``spline-cli convert``
+    commands.py  ``spline-cli info`` and ``spline-cli diff``
+    helptext.py  the examples at the end of each --help
+
+numpy and the library are imported inside the commands, never at start-up.
+"""
+
+from spline_cli.cli.app import cli, main
+from spline_cli.cli.commands import diff, info
+from spline_cli.cli.convert import convert
+
+for _command in (convert, diff, info):
+    cli.add_command(_command)
+
+__all__ = ["cli", "main"]

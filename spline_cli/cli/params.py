@@ -1,0 +1,190 @@
+"""What the commands share: option types, the curve options, messages on
+stderr and the mapping of exceptions to exit codes (docs/reference.md
+section 7): 0 success, 1 bad data, 2 bad usage (click's convention), 3 an
+internal error (a bug: please report it).  No numpy here.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+import click
+
+from spline_cli.common.names import CURVE_TYPES, END_POLICIES, INPUT_FORMATS, OVERLAYS
+
+EXIT_DATA, EXIT_INTERNAL = 1, 3
+
+
+class FiniteFloat(click.ParamType):
+    """A float that is not NaN or infinite, optionally within [low, high]."""
+
+    name = "float"
+
+    def __init__(self, low: float | None = None, high: float | None = None) -> None:
+        self.low, self.high = low, high
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            number = value
+        else:
+            try:
+                number = float(value)
+            except ValueError:
+                self.fail(f"{value!r} is not a number", param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        if self.low is not None and number < self.low:
+            bound = f"between {self.low:g} and {self.high:g}" if self.high is not None else f">= {self.low:g}"
+            self.fail(f"{value!r} is not {bound}", param, ctx)
+        if self.high is not None and number > self.high:
+            bound = f"between {self.low:g} and {self.high:g}" if self.low is not None else f"<= {self.high:g}"
+            self.fail(f"{value!r} is not {bound}", param, ctx)
+        return number
+
+
+class ShowList(click.ParamType):
+    """Comma-separated overlay names."""
+
+    name = "list"
+    choices = OVERLAYS
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        names = tuple(name.strip() for name in value.split(",") if name.strip())
+        for name in names:
+            if name not in self.choices:
+                self.fail(f"unknown overlay {name!r} (choose from {', '.join(self.choices)})", param, ctx)
+        return names
+
+
+class FieldList(click.ParamType):
+    """Comma-separated output fields (spline_cli.fields)."""
+
+    name = "list"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        from spline_cli.analysis.fields import parse_fields
+
+        try:
+            return parse_fields(value)
+        except ValueError as error:
+            self.fail(str(error), param, ctx)
+
+
+class Colour(click.ParamType):
+    """An SVG colour in a small safe grammar (spline_cli.colors)."""
+
+    name = "colour"
+
+    def convert(self, value, param, ctx):
+        from spline_cli.writers.colors import parse_color
+
+        try:
+            return parse_color(value)
+        except ValueError as error:
+            self.fail(str(error), param, ctx)
+
+
+def warner(quiet: bool, progress=None):
+    def warn(message: str) -> None:
+        if not quiet:
+            say(f"spline-cli: warning: {message}", progress)
+
+    return warn
+
+
+def say(text: str, progress=None) -> None:
+    """A line on stderr, stepping around a progress bar being drawn there."""
+    if progress is not None and progress.active:
+        progress.message(text)
+    else:
+        click.echo(text, err=True)
+
+
+def fail(message: str, code: int) -> None:
+    click.echo(f"spline-cli: error: {message}", err=True)
+    sys.exit(code)
+
+
+@contextmanager
+def exit_codes(debug: bool) -> Iterator[None]:
+    """Map what a command raises to SPEC 7's exit codes: bad data is 1 with
+    one line on stderr, an interrupt 130, a bug 3 (traceback only with --debug)."""
+    from spline_cli.common.errors import DataError
+
+    try:
+        yield
+    except DataError as error:
+        fail(str(error), EXIT_DATA)
+    except KeyboardInterrupt:
+        click.echo("spline-cli: interrupted", err=True)
+        sys.exit(130)
+    except MemoryError:
+        fail("out of memory: the input or the requested samples are too large", EXIT_DATA)
+    except (click.exceptions.Exit, click.ClickException, SystemExit):
+        raise
+    except Exception as error:  # an unforeseen failure is a bug, never a traceback
+        if debug:
+            import traceback
+
+            traceback.print_exc()
+        click.echo(
+            f"spline-cli: internal error: {type(error).__name__}: {error}"
+            " (please report it; --debug shows the traceback)",
+            err=True,
+        )
+        sys.exit(EXIT_INTERNAL)
+
+
+def on_signal(number, frame):
+    # Unwind normally, so that temporary output files are removed.
+    raise KeyboardInterrupt
+
+
+def catch_termination() -> None:
+    """SIGTERM unwinds like an interrupt (no partial output is left)."""
+    signal.signal(signal.SIGTERM, on_signal)
+
+
+#: The options that say which curve to build, shared by convert and info.
+CURVE_OPTIONS = (
+    click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal",
+                 show_default=True, help="Curve type (listed in spline-cli convert --help)."),
+    click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
+                 help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
+    click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
+                 help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
+    click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
+                 help="End policy (listed in spline-cli convert --help)."),
+    click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
+                 help="Samples per segment N: a curve of S segments gives S*N+1 points."),
+    click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),
+                 help="Input format (default: from the extension, stdin is sniffed)."),
+)
+#: (setting, parameter) of the curve options a JSON curve may also set.
+CURVE_SETTINGS = (("type", "curve_type"), ("tension", "tension"), ("alpha", "alpha"), ("ends", "ends"),
+                  ("samples", "samples"))
+
+
+def curve_options(command):
+    """Declare CURVE_OPTIONS on a command, in this order."""
+    for option in reversed(CURVE_OPTIONS):
+        command = option(command)
+    return command
+
+
+def explicit_settings(ctx: click.Context) -> frozenset[str]:
+    """The curve settings given on the command line: they win over a JSON curve's own."""
+    return frozenset(
+        name for name, param in CURVE_SETTINGS
+        if ctx.get_parameter_source(param) is click.core.ParameterSource.COMMANDLINE
+    )
+
+

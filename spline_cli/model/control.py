@@ -1,0 +1,32 @@
+"""One input curve as the readers deliver it: points, tangents, options."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class ControlCurve:
+    """One input curve as read from a file.
+
+    points: (n, dims) float array; tangents: (n, dims) or None.
+    curve_id: the id from the input (``curve``/``id`` column or JSON ``id``),
+    or None when the input names none (the writer then uses the position).
+    options: per-curve options from JSON (type, tension, alpha, ends, samples).
+    source: the file name for messages (``<stdin>`` for standard input);
+    line: the input line where the curve starts, when there is one.
+    """
+
+    points: np.ndarray
+    tangents: np.ndarray | None = None
+    curve_id: Any = None
+    options: dict[str, Any] = field(default_factory=dict)
+    source: str = "<input>"
+    line: int | None = None
+
+    @property
+    def dims(self) -> int:
+        return int(self.points.shape[1])

@@ -1,0 +1,1 @@
+"""The conversion as a library call: read, build, sample, write; batches."""

@@ -1,0 +1,1 @@
+"""Reading control points: CSV-like text, JSON, SVG and GeoJSON into ControlCurves."""

@@ -1,0 +1,1 @@
+"""Writing sampled curves: CSV, JSON and SVG, atomically."""
