@@ -363,7 +363,7 @@ def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int |
                 first, segment, step = total - 1, np.array([total - 1]), np.array([n])
                 columns.offset = columns.last_start
                 u = np.array([1.0])
-            else:  # whole segments at u = j / N (SPEC 4), as sampling.sample_blocks
+            else:  # whole segments at u = j / N (docs/reference.md section 4), as sampling.sample_blocks
                 first, index = done, np.arange(points.shape[0])
                 segment, step = first + index // n, index % n
                 u = step / n

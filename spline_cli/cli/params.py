@@ -115,7 +115,7 @@ def fail(message: str, code: int) -> None:
 
 @contextmanager
 def exit_codes(debug: bool) -> Iterator[None]:
-    """Map what a command raises to SPEC 7's exit codes: bad data is 1 with
+    """Map what a command raises to the exit codes of docs/reference.md section 7: bad data is 1 with
     one line on stderr, an interrupt 130, a bug 3 (traceback only with --debug)."""
     from spline_cli.common.errors import DataError
 

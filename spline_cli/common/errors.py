@@ -1,4 +1,4 @@
-"""Errors the command maps to exit codes (SPEC section 7)."""
+"""Errors the command maps to exit codes (docs/reference.md section 7)."""
 
 from __future__ import annotations
 

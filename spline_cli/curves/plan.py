@@ -39,7 +39,7 @@ POLYNOMIAL_WARN_POINTS = 20
 
 @dataclass(frozen=True)
 class CurveSpec:
-    """How to build a curve: the options of SPEC sections 2 and 3."""
+    """How to build a curve: the options of docs/reference.md sections 2 and 3."""
 
     curve_type: str = "cardinal"
     ends: str = "clamped"
@@ -48,7 +48,7 @@ class CurveSpec:
 
 
 def minimum_points(curve_type: str, ends: str) -> int:
-    """Fewest control points a type needs under an end policy (SPEC 3)."""
+    """Fewest control points a type needs under an end policy (docs/reference.md section 3)."""
     if ends == "closed":
         return 3
     if ends == "open" and curve_type in ("cardinal", "catmull-rom", "bspline"):
@@ -57,7 +57,7 @@ def minimum_points(curve_type: str, ends: str) -> int:
 
 
 def segment_count(curve_type: str, ends: str, n: int) -> int:
-    """Number of segments for n control points (SPEC section 3)."""
+    """Number of segments for n control points (docs/reference.md section 3)."""
     if curve_type in ("cardinal", "catmull-rom", "bspline"):
         if ends == "open":
             return n - 3
@@ -213,7 +213,7 @@ def chord_lengths(points: np.ndarray) -> np.ndarray:
 
 
 def knot_intervals(chords: np.ndarray, alpha: float) -> np.ndarray:
-    """|p_{i+1} - p_i|^alpha.  The SPEC's three alphas use correctly rounded
+    """|p_{i+1} - p_i|^alpha.  The three alphas of docs/reference.md section 2 use correctly rounded
     operations (sqrt is exact to IEEE; pow's last digit may vary by CPU)."""
     if alpha == 0.0:
         return np.ones_like(chords)
@@ -407,7 +407,7 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
     if kind == "catmull-rom" and not (spec.alpha == 0.0 and spec.ends in ("open", "closed")):
         padding = window_padding(spec.ends, reflect=True)
         return LocalPlan(points, None, padding, 4, catmull_rom_segments(spec.alpha), total, closed)
-    # cardinal; uniform Catmull-Rom is the cardinal spline with t = 0 (SPEC 2).
+    # cardinal; uniform Catmull-Rom is the cardinal spline with t = 0 (docs/reference.md section 2).
     tension = spec.tension if kind == "cardinal" else 0.0
     matrix = M_Cardinal(cardinal_scale(tension))
     return LocalPlan(points, None, window_padding(spec.ends), 4, matrix_segments(matrix, 1.0), total, closed)

@@ -1,4 +1,4 @@
-"""Readers (SPEC section 5): CSV-like text and JSON into ControlCurves.
+"""Readers (docs/reference.md section 5): CSV-like text and JSON into ControlCurves.
 
 Every problem is a DataError naming the line and column (CSV) or the JSON
 path, so the command can print one clear line.
@@ -377,7 +377,7 @@ class _Group:
 
 
 class CsvParser:
-    """CSV, TSV, semicolon or whitespace separated points (SPEC section 5),
+    """CSV, TSV, semicolon or whitespace separated points (docs/reference.md section 5),
     fed in blocks of whole lines so that input of any size reads in flat memory.
 
     Blocks of plain numeric rows (no comments, blank lines, quotes or ids) go
@@ -536,7 +536,7 @@ def load_json(text: str) -> Any:
 
 
 def parse_json(text: str, warn: Warn = _no_warning) -> list[ControlCurve]:
-    """The three JSON shapes of SPEC section 5 (and GeoJSON, see shapes.py)."""
+    """The three JSON shapes of docs/reference.md section 5 (and GeoJSON, see shapes.py)."""
     document = load_json(text)
     if isinstance(document, list):
         return [_json_curve({"points": document}, "", warn)]

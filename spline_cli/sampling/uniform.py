@@ -1,4 +1,4 @@
-"""Sampling (SPEC section 4): each segment at u = 0, 1/N, ..., (N-1)/N, then
+"""Sampling (docs/reference.md section 4): each segment at u = 0, 1/N, ..., (N-1)/N, then
 the curve's very last point once, so S segments give S*N + 1 points."""
 
 from __future__ import annotations

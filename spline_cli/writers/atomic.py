@@ -1,5 +1,5 @@
 """Atomic output: a failed run never leaves a partial file or replaces an
-existing one (SPEC section 7).  Data goes to a temporary file beside the
+existing one (docs/reference.md section 7).  Data goes to a temporary file beside the
 target, which is renamed over it only when everything was written."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Writers (SPEC section 6): sampled curves to CSV, JSON or SVG.
+"""Writers (docs/reference.md section 6): sampled curves to CSV, JSON or SVG.
 
 Writers take a binary stream and a list of SampledCurve; they know nothing
 about which spline made the samples.
