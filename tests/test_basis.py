@@ -1,6 +1,6 @@
 """The lecture's basis matrices and the properties of their blending functions.
 
-Expected values are the lecture's own formulas and matrices (and SPEC section 9
+Expected values are the lecture's own formulas and matrices (and docs/reference.md section 9
 for the B-spline errata), written out here independently of spline_cli.basis.
 Polynomials are evaluated and differentiated with numpy.polynomial, not with
 spline_cli's power_basis, except where power_basis itself is under test.
@@ -172,7 +172,7 @@ def test_bspline_scale_is_one_sixth():
 
 
 def test_bspline_blending_functions_are_the_specs():
-    # SPEC section 9 (the lecture's "Setting B_{j,3}" slide).
+    # docs/reference.md section 9 (the lecture's "Setting B_{j,3}" slide).
     expected = np.stack(
         [(1 - U) ** 3 / 6, (3 * U**3 - 6 * U**2 + 4) / 6, (-3 * U**3 + 3 * U**2 + 3 * U + 1) / 6, U**3 / 6],
         axis=-1,

@@ -1,4 +1,4 @@
-"""The command line through click's test runner (SPEC sections 5, 6 and 8)."""
+"""The command line through click's test runner (docs/reference.md sections 5, 6 and 8)."""
 
 from __future__ import annotations
 

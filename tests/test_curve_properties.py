@@ -1,6 +1,6 @@
-"""Properties of built and sampled curves (SPEC sections 2-4), measured numerically.
+"""Properties of built and sampled curves (docs/reference.md sections 2-4), measured numerically.
 
-Every expectation comes from the SPEC's tables or the lecture's mathematics;
+Every expectation comes from the tables of docs/reference.md or the lecture's mathematics;
 continuity is measured on the built curves through PiecewiseCubic.evaluate.
 """
 
@@ -21,7 +21,7 @@ INTERPOLATING = ["hermite", "cardinal", "catmull-rom", "polynomial", "linear"]
 FOUR_POINT_TYPES = ["cardinal", "catmull-rom", "bspline"]
 SAMPLES = 8
 
-#: SPEC section 3: segments for n points.  None: the combination is refused.
+#: docs/reference.md section 3: segments for n points.  None: the combination is refused.
 SEGMENTS = {
     ("cardinal", "open"): lambda n: n - 3,
     ("cardinal", "double"): lambda n: n - 1,
@@ -49,7 +49,7 @@ SEGMENTS = {
     ("polynomial", "closed"): None,
 }
 
-#: SPEC section 3: at least 2 points, 4 for open cardinal, catmull-rom and bspline, 3 for closed.
+#: docs/reference.md section 3: at least 2 points, 4 for open cardinal, catmull-rom and bspline, 3 for closed.
 MINIMUM_POINTS = {
     (t, e): 3 if e == "closed" else 4 if (e == "open" and t in FOUR_POINT_TYPES) else 2 for t in TYPES for e in ENDS
 }
@@ -102,7 +102,7 @@ def curve_cases(types, ends=ENDS, alphas=(0.0, 0.5, 1.0)):
     return cases
 
 
-# --- Segment and sample counts (SPEC 3, 4) -------------------------------------------------------
+# --- Segment and sample counts (docs/reference.md section 3, 4) -------------------------------------------------------
 
 
 @pytest.mark.parametrize("n", [4, 5, 9])

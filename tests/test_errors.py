@@ -1,4 +1,4 @@
-"""Errors and exit codes (SPEC section 7).
+"""Errors and exit codes (docs/reference.md section 7).
 
 Every failing run is made with ``-o out.csv`` pointing at an existing file:
 it must stay byte-identical, and no temporary file may be left beside it.
@@ -26,7 +26,7 @@ CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 
 
 def minimum_points(curve_type: str, ends: str) -> int:
-    """SPEC section 3: 2 points, 4 for open cardinal / catmull-rom / bspline, 3 for closed."""
+    """docs/reference.md section 3: 2 points, 4 for open cardinal / catmull-rom / bspline, 3 for closed."""
     if ends == "closed":
         return 3
     if ends == "open" and curve_type in ("cardinal", "catmull-rom", "bspline"):

@@ -87,7 +87,7 @@ def test_every_help_example_runs_and_succeeds(command, workspace):
         assert completed.returncode == 0, (line, completed.stderr.decode())
 
 
-#: SPEC section 2, in the lecture's words: does the type pass through the points, and how smooth is it.
+#: docs/reference.md section 2, in the lecture's words: does the type pass through the points, and how smooth is it.
 CURVE_TYPES = {
     "hermite": ("interpolating", "C1"),
     "cardinal": ("interpolating", "C1"),
@@ -96,7 +96,7 @@ CURVE_TYPES = {
     "polynomial": ("interpolating", "C-infinity"),
     "linear": ("interpolating", "C0"),
 }
-#: SPEC section 3: the lecture's names for the end policies.
+#: docs/reference.md section 3: the lecture's names for the end policies.
 END_POLICIES = {
     "open": "do not draw the final segments",
     "double": "double up the end points",

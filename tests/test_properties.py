@@ -59,7 +59,7 @@ def count(name: str) -> None:
 
 
 def segments(curve_type: str, ends: str, n: int) -> int:
-    """SPEC section 3's table."""
+    """docs/reference.md section 3's table."""
     if curve_type in ("cardinal", "catmull-rom", "bspline"):
         return {"open": n - 3, "double": n - 1, "closed": n,
                 "clamped": n + 1 if curve_type == "bspline" else n - 1}[ends]

@@ -1,4 +1,4 @@
-"""Readers (SPEC section 5): CSV-like text and the three JSON shapes."""
+"""Readers (docs/reference.md section 5): CSV-like text and the three JSON shapes."""
 
 from __future__ import annotations
 

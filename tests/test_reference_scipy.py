@@ -1,6 +1,6 @@
 """Agreement with independent implementations for every type x end policy.
 
-The padded point lists are written here from SPEC section 3's end-policy rules
+The padded point lists are written here from docs/reference.md section 3's end-policy rules
 (as index lists), and the curves evaluated by scipy.interpolate (or, for
 Catmull-Rom with knot spacing |p_{i+1} - p_i|^alpha, by the Barry-Goldman
 pyramid of linear interpolations).  Every one of the S*N + 1 samples must agree
@@ -41,7 +41,7 @@ def build_and_sample(points, curve_type, ends, tension=0.0, alpha=0.5, tangents=
 
 
 def local_parameters(segments: int) -> tuple[np.ndarray, np.ndarray]:
-    """Segment index and u of each of the S*N + 1 samples (SPEC 4), the last at u = 1."""
+    """Segment index and u of each of the S*N + 1 samples (docs/reference.md section 4), the last at u = 1."""
     index = np.arange(segments * SAMPLES)
     segment = np.append(index // SAMPLES, segments - 1)
     u = np.append((index % SAMPLES) / SAMPLES, 1.0)
@@ -49,7 +49,7 @@ def local_parameters(segments: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def padded(points: np.ndarray, ends: str, repeats: int = 1) -> np.ndarray:
-    """SPEC 3: open as is; closed wraps modulo n (p_{-1} = p_{n-1}, p_n = p_0, p_{n+1} = p_1);
+    """docs/reference.md section 3: open as is; closed wraps modulo n (p_{-1} = p_{n-1}, p_n = p_0, p_{n+1} = p_1);
     otherwise each end point appears 1 + repeats times (double: p_{-1} = p_0, p_n = p_{n-1})."""
     n = len(points)
     if ends == "open":
@@ -123,7 +123,7 @@ def test_bspline_matches_scipy_bspline(seed, n, dims, ends):
 
 
 def catmull_rom_controls(points: np.ndarray, ends: str) -> np.ndarray:
-    """SPEC 3: double and clamped use phantoms reflected through the end points."""
+    """docs/reference.md section 3: double and clamped use phantoms reflected through the end points."""
     if ends in ("double", "clamped"):
         return np.vstack([2 * points[0] - points[1], points, 2 * points[-1] - points[-2]])
     return padded(points, ends)

@@ -172,7 +172,7 @@ def test_show_tangents_of_hermite_draws_the_input_tangents():
 
 
 def test_show_tangents_of_cardinal_draws_s_times_the_neighbours_difference():
-    # tension 0.5: s = (1 - t) / 2 = 0.25; clamped doubles the end points (SPEC 2, 3)
+    # tension 0.5: s = (1 - t) / 2 = 0.25; clamped doubles the end points (docs/reference.md section 2, 3)
     lines = group(svg_of("--tension", "0.5", "--show", "tangents"), "tangents").findall(f"{SVG}line")
     vectors = np.array([[float(line.get("x2")) - float(line.get("x1")), float(line.get("y2")) - float(line.get("y1"))]
                         for line in lines])
@@ -221,7 +221,7 @@ def test_curvature_comb_teeth_follow_scipy_curvature_of_the_bspline():
 
     n = 8
     bases, tips = comb(svg_of("-t", "bspline", "-n", str(n), "--show", "curvature"))
-    # the clamped uniform B-spline: end points tripled, knots 0, 1, 2, ... (SPEC 3)
+    # the clamped uniform B-spline: end points tripled, knots 0, 1, 2, ... (docs/reference.md section 3)
     control = np.vstack([WAVE_POINTS[:1]] * 2 + [WAVE_POINTS] + [WAVE_POINTS[-1:]] * 2)
     spline = BSpline(np.arange(len(control) + 4, dtype=float), control, 3)
     segments = len(control) - 3
