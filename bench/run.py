@@ -1,6 +1,7 @@
 """The benchmark of issue 3: spline-cli against its peers, side by side.
 
     .venv/bin/python bench/run.py [--quick] [--runs 3] [--write-results] [--only GROUP,...]
+    bench/.venv/bin/python bench/run.py --only analysis [--points 1000000] [--runs 3] [--write-results]
 
 It generates its inputs with a fixed seed into bench/data/ (reused when they
 exist; ``rm -rf bench/data`` regenerates them), installs GNU plotutils with apt
@@ -16,7 +17,11 @@ group are run round-robin, the start rotating every round, so that noise on
 this shared machine hits spline-cli and its peer alike; the table shows the
 median wall time and the largest peak RSS over the runs.
 
-Groups (``--only``): small, batch, 100k, 1m, mem1m, mem10m (skipped by --quick).
+Groups (``--only``): small, batch, 100k, 1m, mem1m, mem10m (skipped by --quick),
+analysis (issue 10, "analysis at the speed of conversion": --spacing, --tolerance,
+--fields and info against the plain conversion of the same --points-point walk,
+the 1M walk or its first --points lines; its own heading in RESULTS.md, and
+written alone it leaves the rest of RESULTS.md as it was).
 Only the standard library and numpy are used.
 """
 
@@ -24,8 +29,10 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import math
 import os
 import platform
+import re
 import resource
 import shlex
 import shutil
@@ -50,10 +57,17 @@ SMALL_FILES = 1000
 SMALL_POINTS = 20
 MEMORY_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "linear")
 MEMORY_LIMIT_MB = 100
-GROUPS = ("small", "batch", "100k", "1m", "mem1m", "mem10m")
+GROUPS = ("small", "batch", "100k", "1m", "mem1m", "mem10m", "analysis")
 SIZES = {"100k": 100_000, "1m": 1_000_000, "10m": 10_000_000}
 CHUNK_ROWS = 250_000  # rows per chunk when writing the inputs
 MIB = 1024 * 1024
+# The analysis group (issue 10).
+ANALYSIS_POINTS = SIZES["1m"]  # --points: the 1M walk, or its first --points lines
+CALIBRATION_POINTS = 20_000  # the prefix --spacing's and --tolerance's parameters are calibrated on
+ALL_FIELDS = "segment,u,t,x,y,dx,dy,ddx,ddy,speed,curvature,s"
+ANALYSIS_RATIO = 3.0  # target: wall time <= 3x the plain conversion of the same run
+ANALYSIS_MB = 100  # target: peak RSS <= 100 MB
+ANALYSIS_HEADING = "## Analysis at the speed of conversion (issue 10)"
 
 
 def log(message: str) -> None:
@@ -139,7 +153,43 @@ def write_small_inputs() -> None:
     log(f"generated {SMALL_FILES} files of {SMALL_POINTS} points in {rel(os.path.dirname(paths[0]))}/")
 
 
-def generate_inputs(groups: set[str]) -> None:
+def analysis_input(points: int) -> str:
+    """The first ``points`` points of the 1M walk (the walk itself for 1M)."""
+    return walk_path("1m") if points == SIZES["1m"] else os.path.join(DATA, f"walk_1m_first_{points}.txt")
+
+
+def polygon_path(source: str) -> str:
+    """The sidecar holding the length of ``source``'s control polygon (written with the inputs)."""
+    return source + ".polygon"
+
+
+def write_analysis_inputs(points: int) -> None:
+    """The analysis input and its calibration prefix, each with its polygon length beside it.
+
+    A prefix is the first lines of ``walk_1m.txt``, byte for byte, so the
+    calibration sees the same points as the start of the measured input.
+    """
+    import numpy as np
+
+    if not os.path.exists(walk_path("1m")):
+        write_walk("1m", with_tangents=False)
+    for count in sorted({points, min(points, CALIBRATION_POINTS)}):
+        path = analysis_input(count)
+        if not os.path.exists(path):
+            with open(walk_path("1m"), "rb") as source, open(path + ".tmp", "wb") as target:
+                for _ in range(count):
+                    target.write(source.readline())
+            os.replace(path + ".tmp", path)
+            log(f"wrote {rel(path)}: the first {count:,} points of {rel(walk_path('1m'))}")
+        if not os.path.exists(polygon_path(path)):
+            xy = np.loadtxt(path)
+            length = math.fsum(np.hypot(*np.diff(xy, axis=0).T).tolist())
+            with open(polygon_path(path) + ".tmp", "w") as handle:
+                handle.write(f"{length!r}\n")
+            os.replace(polygon_path(path) + ".tmp", polygon_path(path))
+
+
+def generate_inputs(groups: set[str], points: int = ANALYSIS_POINTS) -> None:
     """Write the inputs the groups need (run in a child: numpy stays out of this process)."""
     os.makedirs(DATA, exist_ok=True)
     if groups & {"small", "batch"}:
@@ -150,6 +200,8 @@ def generate_inputs(groups: set[str]) -> None:
         write_walk("1m", with_tangents=True)
     if "mem10m" in groups:
         write_walk("10m", with_tangents=True)
+    if "analysis" in groups:
+        write_analysis_inputs(points)
 
 
 # ------------------------------------------------------------------ plotutils
@@ -226,6 +278,7 @@ class Command:
     runs: list[Run] = field(default_factory=list)
     failed: Run | None = None
     checks: list[str] = field(default_factory=list)
+    lines: int | None = None  # lines of the output file (header included), counted by _check
 
     def median_wall(self) -> float | None:
         return median([run.wall for run in self.runs]) if self.runs else None
@@ -363,7 +416,7 @@ def _check(command: Command) -> None:
         shown = f"{size / MIB:.0f} MB" if size >= MIB else f"{size / 1024:.1f} KB"
         command.checks.append(f"{command.key}: SVG of {shown}, {verdict}")
         return
-    lines = count_lines(path)
+    lines = command.lines = count_lines(path)
     note = f"{command.key}: {lines:,} lines"
     if command.expect_rows is not None:
         note += " as expected" if lines == command.expect_rows else f" (expected {command.expect_rows:,}: MISMATCH)"
@@ -621,10 +674,10 @@ def numpy_version() -> str:
     return done.stdout.strip() or "unknown"
 
 
-def write_results(text_table: str, note_lines: list[str], command: str) -> None:
+def _section(title: str, command: str, text_table: str, note_lines: list[str]) -> str:
     now = datetime.datetime.now().astimezone().strftime("%Y-%m-%d %H:%M %Z")
     body = [
-        "# Benchmark results (issue 3)",
+        title,
         "",
         f"- Date: {now}",
         *machine(),
@@ -635,9 +688,271 @@ def write_results(text_table: str, note_lines: list[str], command: str) -> None:
         *(f"- {line}" for line in note_lines),
         "",
     ]
+    return "\n".join(body)
+
+
+def write_results(text_table: str | None, note_lines: list[str], command: str,
+                  analysis: tuple[str, list[str]] | None = None) -> None:
+    """RESULTS.md: the issue-3 table, then the analysis section under its own heading.
+
+    A part that this run did not measure (None) is kept as the file had it, so
+    ``--only analysis --write-results`` leaves the issue-3 table alone and the
+    other way round.
+    """
+    old_main = old_analysis = ""
+    if os.path.exists(RESULTS):
+        with open(RESULTS) as handle:
+            old = handle.read()
+        found = re.search(rf"^{re.escape(ANALYSIS_HEADING)}$", old, re.MULTILINE)
+        old_main, old_analysis = (old[:found.start()], old[found.start():]) if found else (old, "")
+    main_part = old_main if text_table is None else _section("# Benchmark results (issue 3)", command,
+                                                             text_table, note_lines)
+    analysis_part = old_analysis if analysis is None else _section(ANALYSIS_HEADING, command, *analysis)
+    parts = [part.strip("\n") for part in (main_part, analysis_part) if part.strip()]
     with open(RESULTS, "w") as handle:
-        handle.write("\n".join(body))
+        handle.write("\n\n".join(parts) + "\n")
     log(f"wrote {rel(RESULTS)}")
+
+
+# ------------------------------------------------------------------ analysis (issue 10)
+
+TOLERANCE_TRIALS = 4  # --tolerance runs on the prefix, at most
+TOLERANCE_CLOSE = 0.02  # stop calibrating once the prefix's rows are within 2% of the target
+
+
+@dataclass
+class AnalysisRow:
+    job: str
+    command: Command | None  # None: not run (``why``)
+    why: str = ""
+    baseline: bool = False
+    csv: bool = True  # the output is a CSV with one header line
+    target_rows: int | None = None  # the number of data rows its parameter was chosen to give
+
+
+def read_float(path: str) -> float:
+    with open(path) as handle:
+        return float(handle.read())
+
+
+def failure_text(run: Run, timeout: float) -> str:
+    if run.code < 0 and run.wall >= timeout:
+        return f"TIMEOUT (killed after {timeout:g} s)"
+    return f"FAILED (exit {run.code})" + (f": {run.stderr[:120]}" if run.stderr else "")
+
+
+def _info_arc_length(runner: Runner, source: str) -> tuple[float | None, str]:
+    """``info --json``'s arc length of ``source``, or None and why not.
+
+    The report has ~1 KB per joint: it is parsed in a child, so that this
+    process (whose memory every later child's ru_maxrss includes) stays small.
+    """
+    report = os.path.join(OUT, "analysis-calibrate-info.json")
+    command = Command("analysis-calibrate-info", [spline_cli(), "info", "--type", "cardinal", "--json", rel(source)],
+                      stdout=report)
+    try:
+        run = runner.run_once(command)
+        if run.code != 0:
+            return None, f"`info --json` on {rel(source)}: {failure_text(run, runner.timeout)}"
+        code = "import json, sys; print(repr(json.load(open(sys.argv[1]))['curves'][0]['arc_length']))"
+        done = subprocess.run([sys.executable, "-c", code, report], capture_output=True, text=True)
+        if done.returncode != 0:
+            last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+            return None, f"no arc_length in `info --json` of {rel(source)}: {last}"
+        log(f"[analysis calibration] info --json {rel(source)}: arc length {float(done.stdout)!r} in {run.wall:.2f} s")
+        return float(done.stdout), ""
+    finally:
+        if os.path.exists(report):
+            os.remove(report)
+
+
+def _calibrate_tolerance(runner: Runner, source: str, target: int,
+                         guess: float) -> tuple[float | None, list[tuple[float, int, float]], str]:
+    """The --tolerance E whose output of ``source`` has about ``target`` rows.
+
+    Returns E (the trial closest to the target), the trials (E, rows, wall) and
+    why not when a trial failed. The rows per unit length of an adaptive
+    sampling within E go like E^-1/2 (a chord of length h strays ~ curvature
+    h^2/8 from the curve), so each next E is E (rows/target)^(1/k) with k = 1/2,
+    and k measured from the last two trials once there are two.
+    """
+    output = os.path.join(OUT, "analysis-calibrate-tolerance.csv")
+    trials: list[tuple[float, int, float]] = []
+    tolerance = float(f"{guess:.3g}")  # 3 digits: steps of <= 1% in E, <= 0.5% in rows
+    exponent = 0.5
+    for _ in range(TOLERANCE_TRIALS):
+        argv = [spline_cli(), "convert", rel(source), "--type", "cardinal", "--tolerance", f"{tolerance:g}",
+                "-o", rel(output)]
+        run = runner.run_once(Command("analysis-calibrate-tolerance", argv, output=output))
+        if run.code != 0:
+            if os.path.exists(output):
+                os.remove(output)
+            why = f"`convert --tolerance {tolerance:g}` on {rel(source)}: {failure_text(run, runner.timeout)}"
+            return None, trials, why
+        rows = count_lines(output) - 1  # the header
+        os.remove(output)
+        trials.append((tolerance, rows, run.wall))
+        log(f"[analysis calibration] --tolerance {tolerance:g} on {rel(source)}: {rows:,} rows "
+            f"(target {target:,}) in {run.wall:.2f} s")
+        if abs(rows / target - 1) <= TOLERANCE_CLOSE or rows < 2:
+            break
+        if len(trials) >= 2:
+            (e0, r0, _), (e1, r1, _) = trials[-2:]
+            if e0 != e1 and r0 != r1 and r0 > 1 and r1 > 1:
+                exponent = min(1.0, max(0.2, -math.log(r1 / r0) / math.log(e1 / e0)))
+        following = float(f"{tolerance * (rows / target) ** (1 / exponent):.3g}")
+        if any(following == tried for tried, _, _ in trials):
+            break
+        tolerance = following
+    best = min(trials, key=lambda trial: abs(math.log(max(trial[1], 1) / target)))
+    return best[0], trials, ""
+
+
+def analysis_section(args: argparse.Namespace) -> tuple[str, list[str]]:
+    """Issue 10: --spacing, --tolerance, --fields and info against the plain conversion, interleaved."""
+    points = args.points
+    source = analysis_input(points)
+    prefix_points = min(points, CALIBRATION_POINTS)
+    prefix = analysis_input(prefix_points)
+    runner = Runner(args.memory_limit_mb or None, args.analysis_timeout)
+    samples = SAMPLES * (points - 1) + 1  # the plain conversion's data rows (no header)
+    prefix_samples = SAMPLES * (prefix_points - 1) + 1
+    started = time.perf_counter()
+    polygon, prefix_polygon = read_float(polygon_path(source)), read_float(polygon_path(prefix))
+    walk = f"the 1M-point random walk (seed {SEED}) of the 1m and mem1m groups, {rel(walk_path('1m'))}"
+    note_lines = [
+        f"Input: {rel(source)}: " + (walk if points == SIZES["1m"] else f"the first {points:,} points of {walk}")
+        + f"; cardinal, default (clamped) ends; `-n {SAMPLES}` gives {SAMPLES}·(n−1)+1 = {samples:,} rows. "
+        f"Calibration prefix: the first {prefix_points:,} points ({rel(prefix)}).",
+    ]
+
+    # --spacing D: D = L / (16 (n-1)) gives 16 (n-1) steps, about the plain conversion's rows. The arc
+    # length L of the whole curve is not asked of `info` (on the full input that costs as much as what is
+    # measured, and it may be what fails): it is estimated as the control polygon's length times the
+    # curve-to-polygon ratio that `info --json` measures once on the prefix (a random walk: the ratio is
+    # statistically the same along the curve; for points <= the prefix's size it is exact).
+    prefix_arc, spacing_why = _info_arc_length(runner, prefix)
+    spacing = None
+    if prefix_arc is not None:
+        factor = prefix_arc / prefix_polygon
+        spacing = float(f"{polygon * factor / (SAMPLES * (points - 1)):.6g}")
+        note_lines.append(
+            f"--spacing: D = L / ({SAMPLES}·(n−1)) = {spacing:g}, with L ≈ polygon length {polygon:.10g} × "
+            f"{factor:.8f} = {polygon * factor:.10g}; the factor is `info --json`'s arc length "
+            f"{prefix_arc:.10g} over the polygon length {prefix_polygon:.10g} of the prefix.")
+    else:
+        note_lines.append(f"--spacing: not run, calibration failed: {spacing_why}")
+
+    # --tolerance E: calibrated on the prefix to give its plain conversion's rows, then used unchanged on
+    # the whole input (rows per unit length depend on E only, and the walk looks the same everywhere).
+    step = (prefix_arc if prefix_arc is not None else prefix_polygon) / (SAMPLES * max(prefix_points - 1, 1))
+    # First guess E = h^2/12 for sample spacing h (about what the walk needs: a chord strays ~ curvature h^2/8).
+    tolerance, trials, tolerance_why = _calibrate_tolerance(runner, prefix, prefix_samples, step * step / 12)
+    shown = ", ".join(f"E = {e:g} → {r:,} rows ({w:.1f} s)" for e, r, w in trials)
+    if tolerance is not None:
+        note_lines.append(f"--tolerance: E = {tolerance:g}, calibrated on the prefix for {prefix_samples:,} rows "
+                          f"(rows ~ E^−1/2 per unit length): {shown}.")
+    else:
+        note_lines.append(f"--tolerance: not run, calibration failed: {tolerance_why}" +
+                          (f" (trials before: {shown})" if trials else ""))
+    calibration = time.perf_counter() - started
+
+    def convert(key: str, *options: str) -> Command:
+        output = os.path.join(OUT, f"{key}.csv")
+        argv = [spline_cli(), "convert", rel(source), "--type", "cardinal", *options, "-o", rel(output)]
+        return Command(key, argv, output=output)
+
+    baseline = convert("analysis-plain", "-n", str(SAMPLES))
+    baseline.expect_rows = samples + 1
+    rows = [AnalysisRow(f"convert -n {SAMPLES} (plain conversion, the baseline)", baseline, baseline=True)]
+    if spacing is not None:
+        rows.append(AnalysisRow(f"convert --spacing {spacing:g}",
+                                convert("analysis-spacing", "--spacing", f"{spacing:g}"), target_rows=samples))
+    else:
+        rows.append(AnalysisRow("convert --spacing D", None, spacing_why))
+    if tolerance is not None:
+        rows.append(AnalysisRow(f"convert --tolerance {tolerance:g}",
+                                convert("analysis-tolerance", "--tolerance", f"{tolerance:g}"), target_rows=samples))
+    else:
+        rows.append(AnalysisRow("convert --tolerance E", None, tolerance_why))
+    for key, fields, label in (("analysis-fields-xys", "x,y,s", "x,y,s"),
+                               ("analysis-fields-all", ALL_FIELDS, f"{ALL_FIELDS} (every field)")):
+        command = convert(key, "-n", str(SAMPLES), "--fields", fields)
+        command.expect_rows = samples + 1
+        rows.append(AnalysisRow(f"convert -n {SAMPLES} --fields {label}", command))
+    info_report = os.path.join(OUT, "analysis-info.txt")
+    info = Command("analysis-info", [spline_cli(), "info", "--type", "cardinal", rel(source)], stdout=info_report)
+    rows.append(AnalysisRow("info (the text report, to a file)", info, csv=False))
+
+    runner.run_group("analysis", [row.command for row in rows if row.command is not None], args.runs)
+    for row in rows:
+        if row.target_rows and row.command is not None and row.command.lines is not None:
+            got = row.command.lines - 1
+            log(f"[analysis] {row.job}: {got:,} rows ({got / row.target_rows - 1:+.2%} against -n {SAMPLES}'s "
+                f"{row.target_rows:,})")
+
+    checks = [check for row in rows if row.command is not None for check in row.command.checks]
+    note_lines += [
+        f"Runs: {args.runs} per command, round-robin with the start rotating every round; wall = median, "
+        "MB = the largest peak RSS over the runs (ru_maxrss, MiB; \"≤ N\": not above what `true` shows when "
+        "started the same way); ratio = the command's median / the plain conversion's median in this run; "
+        f"targets: ratio ≤ {ANALYSIS_RATIO:g} and peak ≤ {ANALYSIS_MB} MB. A failed or timed-out command is "
+        f"not repeated; every run (calibration included) is killed after {args.analysis_timeout:g} s "
+        "(--analysis-timeout)"
+        + (f" and runs with RLIMIT_AS {args.memory_limit_mb} MiB." if args.memory_limit_mb else "."),
+        f"Time: calibration {calibration:.0f} s, measurements {runner.elapsed.get('analysis', 0):.0f} s.",
+        "Output checks (lines include a CSV header): " + ("; ".join(checks) if checks else "none"),
+    ]
+    return analysis_table(rows, baseline, args.analysis_timeout), note_lines
+
+
+def _analysis_rows_cell(row: AnalysisRow) -> str:
+    command = row.command
+    if command is None or command.lines is None:
+        return "—"
+    if not row.csv:
+        return f"{command.lines:,} lines"
+    got = command.lines - 1
+    text = f"{got:,}"
+    if row.target_rows:
+        text += f" ({got / row.target_rows - 1:+.2%})"
+    elif command.expect_rows is not None and command.lines != command.expect_rows:
+        text += f" (expected {command.expect_rows - 1:,}: MISMATCH)"
+    return text
+
+
+def analysis_table(rows: list[AnalysisRow], baseline: Command, timeout: float) -> str:
+    lines = [
+        f"| job | rows | s | MB | ratio to plain | ratio ≤ {ANALYSIS_RATIO:g} | peak ≤ {ANALYSIS_MB} MB |",
+        "|---|---:|---:|---:|---:|---|---|",
+    ]
+    base = baseline.median_wall() if baseline.runs and baseline.failed is None else None
+    for row in rows:
+        command = row.command
+        if command is None:
+            why = row.why.replace("|", "/")
+            lines.append(f"| {row.job} | — | not run: {why} | — | — | NOT MET (not run) | NOT MET (not run) |")
+            continue
+        if command.failed is not None:
+            run = command.failed
+            kind = "timeout" if run.code < 0 and run.wall >= timeout else "failed"
+            peak = max([run.peak_mb] + [done.peak_mb for done in command.runs])
+            text = failure_text(run, timeout).replace("|", "/")
+            lines.append(f"| {row.job} | {_analysis_rows_cell(row)} | {text} | {peak:.0f} | — | "
+                         f"{'— (baseline)' if row.baseline else f'NOT MET ({kind})'} | NOT MET ({kind}) |")
+            continue
+        wall, peak = command.median_wall(), command.peak_mb()
+        mb = f"≤ {peak:.0f}" if command.at_floor() else f"{peak:.0f}"
+        if base is None:
+            ratio, ratio_met = "—", "n/a (baseline failed)"
+        else:
+            value = wall / base
+            ratio = f"{value:.2f}"
+            ratio_met = "— (baseline)" if row.baseline else "MET" if value <= ANALYSIS_RATIO else "NOT MET"
+        mb_met = "MET" if peak <= ANALYSIS_MB else "NOT MET"
+        lines.append(f"| {row.job} | {_analysis_rows_cell(row)} | {_seconds(wall)} | {mb} | {ratio} | {ratio_met} | "
+                     f"{mb_met} |")
+    return "\n".join(lines)
 
 
 # ------------------------------------------------------------------ main
@@ -656,6 +971,12 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help="address-space limit of every child, so that a runaway run fails instead of taking "
                              "the shared machine down (default: half the RAM; 0: none)")
     parser.add_argument("--timeout", type=float, default=3600, help="seconds before a run is killed (default 3600)")
+    parser.add_argument("--points", type=int, default=ANALYSIS_POINTS,
+                        help=f"analysis: control points of its input, the first POINTS of the 1M walk "
+                             f"(default {ANALYSIS_POINTS}, at most that)")
+    parser.add_argument("--analysis-timeout", type=float, default=600,
+                        help="analysis: seconds before a run (calibration runs included) is killed and reported "
+                             "as a timeout (default 600)")
     args = parser.parse_args(argv)
     args.groups = {name.strip() for name in args.only.split(",") if name.strip()}
     unknown = args.groups - set(GROUPS)
@@ -665,6 +986,10 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         args.groups.discard("mem10m")
     if args.runs < 1 or args.small_runs < 1:
         parser.error("--runs and --small-runs must be at least 1")
+    if not 2 <= args.points <= ANALYSIS_POINTS:
+        parser.error(f"--points must be between 2 and {ANALYSIS_POINTS}")
+    if args.analysis_timeout <= 0:
+        parser.error("--analysis-timeout must be positive")
     if args.memory_limit_mb is None:
         args.memory_limit_mb = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // MIB // 2
     return args
@@ -674,11 +999,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     command = " ".join([rel(sys.executable), rel(os.path.abspath(sys.argv[0])), *map(shlex.quote, sys.argv[1:])])
     if args.generate_only:
-        generate_inputs(args.groups)
+        generate_inputs(args.groups, args.points)
         return 0
     started = time.perf_counter()
     # In a child, so that numpy and the generated arrays do not raise this process's RSS.
-    generator = [sys.executable, os.path.abspath(__file__), "--generate-only", "--only", ",".join(sorted(args.groups))]
+    generator = [sys.executable, os.path.abspath(__file__), "--generate-only", "--only", ",".join(sorted(args.groups)),
+                 "--points", str(args.points)]
     if subprocess.run(generator, cwd=ROOT).returncode != 0:
         log("generating the inputs failed")
         return 1
@@ -708,15 +1034,27 @@ def main(argv: list[str] | None = None) -> int:
         rows += memory_jobs("1m", args.runs, runner, done)
     if "mem10m" in args.groups:
         rows += memory_jobs("10m", 1, runner, {})
-    text = table(rows)
-    note_lines = notes(rows, runner, plotutils_note, args)
-    print(text)
-    print()
-    for line in note_lines:
-        print(f"- {line}")
+    analysis = analysis_section(args) if "analysis" in args.groups else None
+    text, note_lines = None, []
+    if args.groups - {"analysis"}:
+        text = table(rows)
+        note_lines = notes(rows, runner, plotutils_note, args)
+        print(text)
+        print()
+        for line in note_lines:
+            print(f"- {line}")
+    if analysis is not None:
+        if text is not None:
+            print()
+        print(ANALYSIS_HEADING)
+        print()
+        print(analysis[0])
+        print()
+        for line in analysis[1]:
+            print(f"- {line}")
     log(f"total {time.perf_counter() - started:.0f} s")
     if args.write_results:
-        write_results(text, note_lines, command)
+        write_results(text, note_lines, command, analysis)
     return 0
 
 
