@@ -20,11 +20,13 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from spline_cli.curves.plan import CURVE_TYPES, END_POLICIES
 from spline_cli.common.errors import DataError
+from spline_cli.common.names import END_POLICIES
+from spline_cli.common.registry import CURVE_TYPES
 from spline_cli.model.control import ControlCurve
 from spline_cli.pipeline.convert import ConvertOptions, sample_curves
-from spline_cli.writers.formats import SvgOptions, write_svg
+from spline_cli.writers.sampled import SvgOptions
+from spline_cli.writers.svg import write_svg
 
 #: The same seven points in every cell (an open wave that closes into a loop).
 POINTS = np.array([[0, 0], [1, 2], [2.2, 1.2], [3, 3], [4.5, 2.6], [5, 0.6], [3.2, -0.4]], dtype=float)

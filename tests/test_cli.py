@@ -14,7 +14,7 @@ from lxml import etree
 
 from spline_cli import __version__
 from spline_cli.cli.app import cli
-from spline_cli.read.readers import parse_csv
+from spline_cli.read.table import parse_csv
 
 SVG = "{http://www.w3.org/2000/svg}"
 ZIGZAG = "x,y\n0,0\n1,2\n2,0\n3,2\n4,0\n"
@@ -528,3 +528,23 @@ def test_python_m_spline_cli_reports_errors_the_same_way():
     failed = python_m("convert", stdin=b"x,y\n0,0\n1,z\n")
     assert (failed.returncode, failed.stdout) == (1, b"")
     assert failed.stderr == b"spline-cli: error: <stdin>:3:2: not a number: 'z'\n"
+
+
+# ---------------------------------------------------------------- start-up
+
+
+def test_importing_the_command_line_does_not_import_numpy():
+    code = "import spline_cli.cli, sys; assert 'numpy' not in sys.modules, 'numpy was imported'"
+    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=60, check=False)
+    assert completed.returncode == 0, completed.stderr.decode()
+
+
+@pytest.mark.parametrize("args", [["--help"], ["--version"], ["convert", "--help"], ["info", "--help"],
+                                  ["diff", "--help"]])
+def test_help_and_version_do_not_import_numpy(args):
+    code = ("import sys\nfrom spline_cli.cli import main\nsys.argv[1:] = " + repr(args) + "\ntry:\n    main()\n"
+            "except SystemExit as done:\n    assert done.code in (0, None), done.code\n"
+            "assert 'numpy' not in sys.modules, 'numpy was imported'\n")
+    completed = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=60, check=False)
+    assert completed.returncode == 0, completed.stderr.decode()
+    assert completed.stdout

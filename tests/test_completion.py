@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from spline_cli.common.names import CURVE_TYPES, END_POLICIES
+from spline_cli.common.names import END_POLICIES
+from spline_cli.common.registry import CURVE_TYPES
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 #: How each shell's script hooks itself to the command (click's templates).

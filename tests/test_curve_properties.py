@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.common.errors import DataError
+from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.model.control import ControlCurve
 from spline_cli.sampling.uniform import sample
 

@@ -254,6 +254,27 @@ def test_a_malformed_file_is_a_one_line_data_error(tmp_path, name, text, message
         assert "Traceback" not in result.output
 
 
+def test_an_svg_with_an_entity_declaration_is_refused_as_convert_refuses_it(tmp_path):
+    good = converted(tmp_path, "good", POINTS, "svg")
+    text = good.read_text()
+    root = text.index("<svg")
+    bad = write(tmp_path / "bad.svg", text[:root] + '<!DOCTYPE svg [<!ENTITY x "1">]>\n' + text[root:])
+    refusal = "XML entity declarations are not allowed (<!ENTITY x ...>)"
+    convert = run("convert", str(bad), code=1)
+    assert f"{bad}: {refusal}" in convert.stderr
+    for args in ((good, bad), (bad, good)):
+        result = diff(*args, code=1)
+        assert result.stdout == ""
+        assert result.stderr.startswith(f"spline-cli: error: {bad}: {refusal}")
+        assert result.stderr.count("\n") == 1
+
+
+def test_a_file_without_an_output_extension_is_sniffed(tmp_path):
+    expected = converted(tmp_path, "expected", POINTS, "json")
+    actual = write(tmp_path / "actual.txt", expected.read_text())
+    diff(expected, actual, code=0)
+
+
 def test_comparing_different_formats_is_a_usage_error(tmp_path):
     expected = converted(tmp_path, "expected", POINTS, "csv")
     actual = converted(tmp_path, "actual", POINTS, "json")

@@ -399,8 +399,8 @@ def test_output_that_is_also_the_input_is_bad_usage(workdir):
 
 
 def test_failure_while_writing_leaves_the_existing_file_and_no_temporary(workdir, monkeypatch):
-    from spline_cli.pipeline import convert as pipeline
     from spline_cli.common.errors import DataError
+    from spline_cli.pipeline import convert as pipeline
 
     def half_written(stream, sampled, fmt, options):
         stream.write(b"x,y\n0.0,0.0\n")

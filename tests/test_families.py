@@ -17,7 +17,7 @@ from scipy.interpolate import CubicHermiteSpline, CubicSpline, PchipInterpolator
 
 from spline_cli.cli.app import cli
 from spline_cli.curves.plan import CurveSpec, build, plan, segment_count
-from spline_cli.curves.families import solve_cyclic, solve_tridiagonal
+from spline_cli.curves.tridiagonal import solve_cyclic, solve_tridiagonal
 from spline_cli.model.control import ControlCurve
 from spline_cli.pipeline.convert import ConvertOptions, sample_curves
 from spline_cli.sampling.uniform import sample, sample_blocks

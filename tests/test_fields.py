@@ -16,9 +16,10 @@ from click.testing import CliRunner
 from scipy.integrate import quad
 from scipy.interpolate import BarycentricInterpolator, BSpline, CubicHermiteSpline
 
-from spline_cli.cli.app import cli
 from spline_cli.analysis.diff import parse_output
-from spline_cli.analysis.fields import LENGTH_BLOCK, parse_fields
+from spline_cli.analysis.fields import LENGTH_BLOCK
+from spline_cli.cli.app import cli
+from spline_cli.common.fields import parse_fields
 
 ALL = "curve,segment,u,t,x,y,dx,dy,ddx,ddy,speed,curvature,s"
 RNG = np.random.default_rng(5)

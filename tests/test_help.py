@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from spline_cli.common.names import CURVE_TYPES as ACCEPTED_TYPES
 from spline_cli.common.names import END_POLICIES as ACCEPTED_POLICIES
+from spline_cli.common.registry import CURVE_TYPES as ACCEPTED_TYPES
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 COMMANDS = [[], ["convert"], ["diff"], ["info"]]

@@ -21,11 +21,13 @@ from scipy.spatial import ConvexHull, Delaunay
 
 from spline_cli.analysis import info as inspect
 from spline_cli.cli.app import cli
-from spline_cli.curves.plan import CurveSpec, build, hermite_segments
+from spline_cli.curves.hermite import hermite_segments
+from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.model.control import ControlCurve
 
 # Generic points: no three consecutive ones collinear, uneven spacing.
 from spline_cli.model.cubic import PiecewiseCubic
+
 ZIGZAG = [(0.0, 0.0), (1.0, 2.0), (3.0, 1.0), (4.0, 4.0), (6.0, 0.5), (7.0, 3.0), (9.5, 2.0)]
 ENDS = ("open", "double", "clamped", "closed")
 
@@ -227,7 +229,7 @@ def test_arc_length_through_a_cusp_matches_its_closed_form():
     tangents = np.array([[3 * 0.3**2, -2 * 0.3], [3 * 0.7**2, 2 * 0.7]])
     curve = build(ControlCurve(points, tangents), CurveSpec("hermite"))
     exact = sum(((9 * a * a + 4) ** 1.5 - 8) / 27 for a in (0.3, 0.7))
-    length = inspect.arc_length(curve)
+    length = curve.arc_length()
     assert abs(length.total - exact) <= 1e-9 * exact
     assert length.error <= 1e-9 * exact
 
@@ -235,7 +237,7 @@ def test_arc_length_through_a_cusp_matches_its_closed_form():
 def test_arc_length_is_stable_under_refinement():
     points = np.cumsum(np.random.default_rng(2).normal(size=(60, 3)), axis=0)
     curve = build(ControlCurve(points), CurveSpec("cardinal", "clamped", tension=-2.0))
-    default, refined = inspect.arc_length(curve), inspect.arc_length(curve, rtol=1e-15)
+    default, refined = curve.arc_length(), curve.arc_length(rtol=1e-15)
     assert refined.intervals > default.intervals
     assert abs(default.total - refined.total) <= 1e-12 * refined.total
     assert default.error <= 1e-9 * default.total
@@ -261,7 +263,7 @@ def test_arc_length_of_the_polynomial_matches_scipy_quad():
              0.0, 1.0, epsabs=0.0, epsrel=1e-13, limit=500)[0]
         for k in range(curve.segment_count)
     )
-    assert abs(inspect.arc_length(curve).total - reference) <= 1e-9 * reference
+    assert abs(curve.arc_length().total - reference) <= 1e-9 * reference
 
 
 # ---------------------------------------------------------------- bounding box
@@ -275,7 +277,7 @@ def test_a_linear_curves_bounding_box_is_its_points(tmp_path):
 def test_the_bounding_box_finds_extremes_inside_a_segment():
     # P(u) = ((2u - 1)^3, (2u - 1)^2): y reaches 0 at u = 0.5 only.
     points, tangents = np.array([[-1.0, 1.0], [1.0, 1.0]]), np.array([[6.0, -4.0], [6.0, 4.0]])
-    low, high = inspect.bounding_box(build(ControlCurve(points, tangents), CurveSpec("hermite")))
+    low, high = build(ControlCurve(points, tangents), CurveSpec("hermite")).bounding_box()
     assert low == pytest.approx([-1.0, 0.0], abs=1e-15)
     assert high == pytest.approx([1.0, 1.0], abs=1e-15)
 

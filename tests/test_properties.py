@@ -32,7 +32,7 @@ from hypothesis import strategies as st
 from lxml import etree
 
 from spline_cli.cli.app import cli
-from spline_cli.read.readers import coordinate_names
+from spline_cli.common.names import coordinate_names
 
 TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
 ENDS = ("open", "double", "clamped", "closed")

@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 from scipy.interpolate import BarycentricInterpolator, BSpline, CubicHermiteSpline
 
-from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.common.errors import DataError
+from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.model.control import ControlCurve
 from spline_cli.sampling.uniform import sample
 

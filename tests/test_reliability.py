@@ -70,12 +70,12 @@ def test_an_unforeseen_exception_in_the_builder_is_an_internal_error_without_tra
 
 
 def test_an_unforeseen_exception_in_the_reader_is_an_internal_error(workdir, monkeypatch):
-    from spline_cli.read import readers
+    from spline_cli.read import files
 
     def broken(text, warn):
         raise KeyError("points")
 
-    monkeypatch.setattr(readers, "parse_json", broken)
+    monkeypatch.setattr(files, "parse_json", broken)
     result = invoke("convert", "-o", "out.csv", stdin="[[0, 0], [1, 1]]")
     assert result.exit_code == 3
     assert result.stderr.splitlines() == [f"spline-cli: internal error: KeyError: 'points'{INTERNAL_HINT}"]
@@ -371,7 +371,8 @@ compared = 0
 for case in run_cases.read_manifest():
     for fmt in case.formats:
         golden = Path("tests/golden") / f"{case.name}.{fmt}"
-        chunkings = [[], ["--chunk-segments", "1"], ["--chunk-segments", "7"]] if case.command_name == "convert" else [[]]
+        chunked = case.command_name == "convert"
+        chunkings = [[], ["--chunk-segments", "1"], ["--chunk-segments", "7"]] if chunked else [[]]
         for chunking in chunkings:
             result = CliRunner().invoke(cli, case.arguments(fmt, "-") + chunking)
             if result.exit_code != 0 or result.stdout_bytes != golden.read_bytes():
@@ -475,9 +476,9 @@ def test_converting_never_opens_a_socket(monkeypatch):
 
 @pytest.mark.parametrize("stdin", [True, False], ids=["stdin", "file"])
 def test_json_larger_than_the_limit_is_refused_clearly(workdir, monkeypatch, stdin):
-    from spline_cli.read import readers
+    from spline_cli.read import jsonin
 
-    monkeypatch.setattr(readers, "MAX_JSON_BYTES", 100)
+    monkeypatch.setattr(jsonin, "MAX_JSON_BYTES", 100)
     text = json.dumps({"points": [[i, i] for i in range(20)]})
     assert len(text) > 100
     if stdin:
@@ -495,10 +496,10 @@ def test_json_larger_than_the_limit_is_refused_clearly(workdir, monkeypatch, std
 
 
 def test_json_exactly_at_the_size_limit_is_read(monkeypatch):
-    from spline_cli.read import readers
+    from spline_cli.read import jsonin
 
     text = json.dumps([[0, 0], [1, 1]]).encode()
-    monkeypatch.setattr(readers, "MAX_JSON_BYTES", len(text))
+    monkeypatch.setattr(jsonin, "MAX_JSON_BYTES", len(text))
     assert invoke("convert", stdin=text).exit_code == 0
-    monkeypatch.setattr(readers, "MAX_JSON_BYTES", len(text) - 1)
+    monkeypatch.setattr(jsonin, "MAX_JSON_BYTES", len(text) - 1)
     assert "JSON input is larger than" in invoke("convert", stdin=text).stderr

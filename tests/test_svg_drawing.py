@@ -354,7 +354,8 @@ def test_gallery_draws_every_curve_type_under_every_end_policy_and_the_tensions(
     import importlib.util
     from pathlib import Path
 
-    from spline_cli.curves.plan import CURVE_TYPES, END_POLICIES
+    from spline_cli.common.names import END_POLICIES
+    from spline_cli.common.registry import CURVE_TYPES
 
     script = Path(__file__).resolve().parent.parent / "docs" / "make_gallery.py"
     spec = importlib.util.spec_from_file_location("make_gallery", script)

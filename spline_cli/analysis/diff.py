@@ -23,14 +23,16 @@ The layouts are the writers' (spline_cli.writers):
 - SVG: the ``points`` of each ``<polyline class="curve">`` (every polyline
   when none has that class), labelled by its ``<title>``; the viewBox and
   the overlays are derived from the curves and not compared.
+
+Files are read, their format sniffed and their JSON and XML parsed by the
+read layer (spline_cli.read), as convert reads its input: the same limits
+and messages, and an SVG with entity declarations is refused.
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import math
-import os
 import re
 from dataclasses import dataclass, field
 from typing import Any
@@ -38,10 +40,12 @@ from typing import Any
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.read.readers import coordinate_names, decode_text, parse_number, read_source
+from spline_cli.common.names import OUTPUT_FORMATS, coordinate_names
+from spline_cli.read.jsonin import load_json
+from spline_cli.read.safexml import parse_xml
+from spline_cli.read.sources import decode_text, detect_format, read_source
+from spline_cli.read.table import parse_number
 
-FORMATS = ("csv", "json", "svg")
-EXTENSIONS = {".csv": "csv", ".json": "json", ".svg": "svg"}
 #: Differing values listed by default before "... and N more".
 DEFAULT_LISTED = 10
 
@@ -83,30 +87,16 @@ class Output:
 # ---------------------------------------------------------------- reading
 
 
-def detect_output_format(path: str | None, data: bytes) -> str:
-    """csv, json or svg: from the extension, else sniffed from the content."""
-    if path is not None:
-        fmt = EXTENSIONS.get(os.path.splitext(path)[1].lower())
-        if fmt is not None:
-            return fmt
-    start = data.lstrip(b"\xef\xbb\xbf \t\r\n")[:1]
-    if start == b"<":
-        return "svg"
-    if start in (b"{", b"["):
-        return "json"
-    return "csv"
-
-
 def load(path: str, fmt: str | None = None) -> Output:
     """Read and parse one output file (``-`` is standard input)."""
     name, data = read_source(path)
-    fmt = fmt or detect_output_format(None if path == "-" else path, data)
+    fmt = fmt or detect_format(None if path == "-" else path, data, output=True)
     return parse_output(data, name, fmt)
 
 
 def parse_output(data: bytes, name: str, fmt: str) -> Output:
     """Parse the bytes of an output in format ``fmt``; errors name the file."""
-    if fmt not in FORMATS:
+    if fmt not in OUTPUT_FORMATS:
         raise ValueError(f"unknown output format {fmt!r}")
     try:
         text = decode_text(data)
@@ -169,18 +159,9 @@ def _parse_csv_records(reader: Any) -> list[CurveTable]:
     return curves
 
 
-def _reject_constant(name: str) -> float:
-    raise DataError(f"JSON has {name}, which is not a finite number")
-
-
 def parse_json_output(text: str) -> list[CurveTable]:
     """The writers' JSON; a bare point list or ``{"points": ...}`` is one curve."""
-    try:
-        document = json.loads(text, parse_constant=_reject_constant)
-    except json.JSONDecodeError as error:
-        raise DataError(f"invalid JSON: {error.msg}", line=error.lineno, column=error.colno) from None
-    except RecursionError:
-        raise DataError("JSON is nested too deeply") from None
+    document = load_json(text)
     if isinstance(document, list):
         items, prefix = [{"points": document}], ""
     elif isinstance(document, dict) and isinstance(document.get("curves"), list):
@@ -240,14 +221,7 @@ _SVG_SEPARATORS = re.compile(r"[\s,]+")
 
 def parse_svg_output(text: str) -> list[CurveTable]:
     """The points of every curve polyline, as columns x and y."""
-    import xml.etree.ElementTree as ElementTree
-
-    try:
-        root = ElementTree.fromstring(text)
-    except ElementTree.ParseError as error:
-        line, column = error.position
-        message = str(error).split(":")[0]
-        raise DataError(f"not well-formed SVG: {message}", line=line, column=column + 1) from None
+    root, _ = parse_xml(text, "SVG")
     polylines = [element for element in root.iter() if _local_name(element.tag) == "polyline"]
     curves = [element for element in polylines if "curve" in element.get("class", "").split()]
     if not curves:
@@ -468,8 +442,8 @@ def diff_files(expected_path: str, actual_path: str, rtol: float = 0.0, atol: fl
     """
     expected_name, expected_data = read_source(expected_path)
     actual_name, actual_data = read_source(actual_path)
-    expected_fmt = fmt or detect_output_format(None if expected_path == "-" else expected_path, expected_data)
-    actual_fmt = fmt or detect_output_format(None if actual_path == "-" else actual_path, actual_data)
+    expected_fmt = fmt or detect_format(None if expected_path == "-" else expected_path, expected_data, output=True)
+    actual_fmt = fmt or detect_format(None if actual_path == "-" else actual_path, actual_data, output=True)
     if expected_fmt != actual_fmt:
         raise FormatMismatch(
             f"cannot compare {expected_fmt.upper()} ({expected_name}) with {actual_fmt.upper()} ({actual_name}):"

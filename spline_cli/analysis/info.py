@@ -1,9 +1,8 @@
 """What a curve really is (issue 5: ``spline-cli info``).
 
-Everything is measured on the built curve's polynomial pieces through the
-common interface of ``spline_cli.model`` (``evaluate(segment, u,
-derivative)``, ``breaks``, ``end_point``), so one implementation serves every
-curve type:
+Everything is measured on the built curve through the curve protocol
+(spline_cli.model.curve: derivatives with respect to t, bounding box, arc
+length), so one implementation serves every curve type:
 
 - continuity at every joint (the lecture's "Continuity/Smoothness"): the
   highest k <= 2 for which the curve is C^k there, with derivatives taken
@@ -34,58 +33,17 @@ from typing import Any
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.model.barycentric import BarycentricPolynomial
 from spline_cli.model.control import ControlCurve
-from spline_cli.model.cubic import PiecewiseCubic
-
-Piecewise = PiecewiseCubic | BarycentricPolynomial
+from spline_cli.model.curve import ArcLength, Curve
+from spline_cli.model.numerics import norms
 
 #: Relative tolerance of the continuity and convex hull verdicts.
 DEFAULT_TOLERANCE = 1e-9
-#: Relative accuracy the arc length is refined to (the issue asks for 1e-9).
-ARC_LENGTH_RTOL = 1e-13
-#: Gauss-Legendre points per subinterval, and limits of the refinement.
-GAUSS_POINTS = 16
-MAX_REFINEMENTS = 48
-MAX_INTERVALS = 1 << 21
-INTERVALS_PER_SEGMENT = 64
 #: Highest derivative order the continuity check measures (the lecture's C2).
 MAX_ORDER = 2
 #: Units in the last place allowed on top of the relative tolerance.
 ULPS = 64
 _EPS = float(np.finfo(float).eps)
-
-
-# ---------------------------------------------------------------- helpers
-
-
-def _norms(vectors: np.ndarray) -> np.ndarray:
-    """Euclidean norms over the last axis, without overflow or underflow:
-    where the plain sum of squares leaves the safe range, it is redone with
-    each vector scaled by its largest component."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        norms = np.sqrt(np.einsum("...i,...i->...", vectors, vectors))
-    unsafe = ~((norms > 1e-150) & (norms < 1e150))
-    if unsafe.any():
-        rows = vectors[unsafe]
-        scale = np.max(np.abs(rows), axis=-1) if rows.shape[-1] else np.zeros(rows.shape[:-1])
-        safe = np.where((scale == 0.0) | ~np.isfinite(scale), 1.0, scale)
-        with np.errstate(over="ignore", invalid="ignore"):
-            norms[unsafe] = scale * np.sqrt(np.sum((rows / safe[..., None]) ** 2, axis=-1))
-    return norms
-
-
-def parameter_steps(curve: Piecewise) -> np.ndarray:
-    """h_k = breaks[k+1] - breaks[k]: (segments,)."""
-    return np.diff(np.asarray(curve.breaks, dtype=float))
-
-
-def _end_point(curve: Piecewise) -> np.ndarray:
-    end = getattr(curve, "end_point", None)
-    if end is None:
-        last = np.array([curve.segment_count - 1])
-        return curve.evaluate(last, np.array([1.0]))[0]
-    return np.asarray(end, dtype=float)
 
 
 @dataclass
@@ -104,15 +62,15 @@ class Scale:
     acceleration: float
 
     @classmethod
-    def of(cls, curve: Piecewise, low: np.ndarray, high: np.ndarray, control: np.ndarray) -> Scale:
+    def of(cls, curve: Curve, low: np.ndarray, high: np.ndarray, control: np.ndarray) -> Scale:
         low = np.minimum(low, control.min(axis=0))
         high = np.maximum(high, control.max(axis=0))
-        size = float(_norms((high - low)[None, :])[0])
+        size = float(norms((high - low)[None, :])[0])
         magnitude = float(max(np.max(np.abs(low)), np.max(np.abs(high))))
         if size == 0.0:
             size = magnitude if magnitude > 0.0 else 1.0
         segments = curve.segment_count
-        span = float(np.sum(parameter_steps(curve)))
+        span = float(np.sum(curve.steps()))
         if not span > 0.0:
             span = float(segments)
         speed = size / span
@@ -165,7 +123,7 @@ class Joint:
         return text
 
 
-def joint_continuity(curve: Piecewise, scale: Scale, tolerance: float = DEFAULT_TOLERANCE) -> list[Joint]:
+def joint_continuity(curve: Curve, scale: Scale, tolerance: float = DEFAULT_TOLERANCE) -> list[Joint]:
     """Measure every joint of the curve (interior ones, and the closing one)."""
     segments = curve.segment_count
     left = np.arange(segments - 1)
@@ -175,19 +133,17 @@ def joint_continuity(curve: Piecewise, scale: Scale, tolerance: float = DEFAULT_
         right = np.append(right, 0)
     if left.size == 0:
         return []
-    steps = parameter_steps(curve)
+    steps = curve.steps()
     degenerate = (steps[left] == 0.0) | (steps[right] == 0.0)
-    h_left = np.where(steps[left] == 0.0, 1.0, steps[left])[:, None]
-    h_right = np.where(steps[right] == 0.0, 1.0, steps[right])[:, None]
     ones, zeros = np.ones(left.size), np.zeros(left.size)
     with np.errstate(all="ignore"):
-        ends = [curve.evaluate(left, ones, k) / h_left**k for k in range(MAX_ORDER + 1)]
-        starts = [curve.evaluate(right, zeros, k) / h_right**k for k in range(MAX_ORDER + 1)]
-    jumps = [_norms(starts[k] - ends[k]) for k in range(MAX_ORDER + 1)]
+        ends = [curve.derivative(left, ones, k) for k in range(MAX_ORDER + 1)]
+        starts = [curve.derivative(right, zeros, k) for k in range(MAX_ORDER + 1)]
+    jumps = [norms(starts[k] - ends[k]) for k in range(MAX_ORDER + 1)]
     floors = (scale.position_tolerance(tolerance), tolerance * scale.speed, tolerance * scale.acceleration)
     tolerances = [np.full(left.size, floors[0])]
     for k in (1, 2):
-        largest = np.maximum(_norms(ends[k]), _norms(starts[k]))
+        largest = np.maximum(norms(ends[k]), norms(starts[k]))
         tolerances.append(np.maximum(tolerance * largest, floors[k]))
     order = np.full(left.size, MAX_ORDER)
     for k in range(MAX_ORDER, -1, -1):
@@ -207,11 +163,11 @@ def joint_continuity(curve: Piecewise, scale: Scale, tolerance: float = DEFAULT_
     ]
 
 
-def continuity(curve: Piecewise, control: np.ndarray | None = None,
+def continuity(curve: Curve, control: np.ndarray | None = None,
                tolerance: float = DEFAULT_TOLERANCE) -> list[Joint]:
     """joint_continuity with the scale taken from the curve (and its control
     points, if given): the entry point for a curve built in Python."""
-    low, high = bounding_box(curve)
+    low, high = curve.bounding_box()
     points = np.asarray(control, dtype=float) if control is not None else low[None, :]
     return joint_continuity(curve, Scale.of(curve, low, high, points), tolerance)
 
@@ -219,153 +175,14 @@ def continuity(curve: Piecewise, control: np.ndarray | None = None,
 def _same_direction(first: np.ndarray, second: np.ndarray, tolerance: np.ndarray) -> np.ndarray:
     """Both vectors non-zero (above tolerance) and parallel, same sense: the
     smaller one's component across the other's direction is within tolerance."""
-    n1, n2 = _norms(first), _norms(second)
+    n1, n2 = norms(first), norms(second)
     nonzero = (n1 > tolerance) & (n2 > tolerance)
     with np.errstate(all="ignore"):
         e1 = first / np.where(n1 == 0.0, 1.0, n1)[:, None]
         e2 = second / np.where(n2 == 0.0, 1.0, n2)[:, None]
-        across = np.minimum(n1, n2) * _norms(e1 - e2)
+        across = np.minimum(n1, n2) * norms(e1 - e2)
         same_sense = np.sum(e1 * e2, axis=1) > 0.0
     return nonzero & same_sense & (across <= tolerance)
-
-
-# ---------------------------------------------------------------- bounding box
-
-
-def bounding_box(curve: Piecewise) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest and highest coordinates of the curve: (dims,), (dims,).
-
-    Candidates are the segment ends and, per coordinate, the parameters where
-    its derivative vanishes: roots of 3a u^2 + 2b u + c for cubic pieces;
-    sign changes of p'(t) refined by bisection for the direct approach.
-    """
-    segments = curve.segment_count
-    if isinstance(curve, PiecewiseCubic):
-        segment, u = _cubic_critical_points(curve.coeffs)
-    else:
-        segment, u = _critical_points_by_bisection(curve)
-    segment = np.concatenate([np.arange(segments), segment]).astype(int)
-    u = np.concatenate([np.zeros(segments), u])
-    with np.errstate(all="ignore"):
-        values = np.concatenate([curve.evaluate(segment, u), _end_point(curve)[None, :]])
-    return values.min(axis=0), values.max(axis=0)
-
-
-def _cubic_critical_points(coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(segment, u) where some coordinate of a cubic piece has P'(u) = 0, 0 < u < 1."""
-    a, b, c = 3.0 * coeffs[:, 0], 2.0 * coeffs[:, 1], coeffs[:, 2]  # (S, D) each
-    with np.errstate(all="ignore"):
-        root_term = np.sqrt(b * b - 4.0 * a * c)
-        # The stable pair of roots: q = -(b + sign(b) sqrt(disc)) / 2, q / a, c / q.
-        q = -0.5 * (b + np.where(b < 0.0, -root_term, root_term))
-        first = np.where(a != 0.0, q / a, np.where(b != 0.0, -c / b, np.nan))
-        second = np.where(q != 0.0, c / q, np.nan)
-    roots = np.stack([first, second], axis=-1)  # (S, D, 2)
-    valid = np.isfinite(roots) & (roots > 0.0) & (roots < 1.0)
-    segment = np.broadcast_to(np.arange(coeffs.shape[0])[:, None, None], roots.shape)
-    return segment[valid], roots[valid]
-
-
-def _critical_points_by_bisection(curve: Piecewise, per_segment: int = 32, steps: int = 36):
-    """(segment, u) of sign changes of each coordinate's derivative on a grid, bisected
-    to 2^-36 / per_segment (the value there is then exact to rounding: the
-    derivative vanishes)."""
-    segments = curve.segment_count
-    grid_segment = np.repeat(np.arange(segments), per_segment + 1)
-    grid_u = np.tile(np.linspace(0.0, 1.0, per_segment + 1), segments)
-    slope = curve.evaluate(grid_segment, grid_u, 1)  # (G, D)
-    change = np.sign(slope[:-1]) * np.sign(slope[1:]) < 0.0
-    change &= (grid_segment[:-1] == grid_segment[1:])[:, None]
-    rows, dims = np.nonzero(change)
-    if rows.size == 0:
-        return np.zeros(0, dtype=int), np.zeros(0)
-    segment = grid_segment[rows]
-    low, high = grid_u[rows], grid_u[rows + 1]
-    low_sign = np.sign(slope[rows, dims])
-    for _ in range(steps):
-        middle = 0.5 * (low + high)
-        value = curve.evaluate(segment, middle, 1)[np.arange(rows.size), dims]
-        same = np.sign(value) == low_sign
-        low, high = np.where(same, middle, low), np.where(same, high, middle)
-    return segment, 0.5 * (low + high)
-
-
-# ---------------------------------------------------------------- arc length
-
-
-@dataclass
-class ArcLength:
-    """total: the curve's length; segments: (segments,) each piece's length;
-    error: the estimated error bound (sum of the accepted refinement
-    differences, a pessimistic bound for the refined values);
-    intervals: how many Gauss-Legendre subintervals were used."""
-
-    total: float
-    segments: np.ndarray
-    error: float
-    intervals: int
-
-
-def arc_length(curve: Piecewise, rtol: float = ARC_LENGTH_RTOL) -> ArcLength:
-    """Integral of |P'(u)| du over every segment (independent of the
-    parametrization), by adaptive composite Gauss-Legendre quadrature.
-
-    Each subinterval's GAUSS_POINTS-point rule is compared with the sum of
-    the rule on its two halves; the subinterval is accepted when they differ
-    by at most rtol * (length estimate) * (its share of the parameter
-    range), otherwise both halves are refined further.  A kink of |P'|
-    (where P' vanishes, at a cusp) only makes the refinement go deeper there.
-    """
-    nodes, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
-    nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights
-    segments = curve.segment_count
-    lengths = np.zeros(segments)
-    error = 0.0
-
-    derivative = None
-    if isinstance(curve, PiecewiseCubic):  # P'(u) = 3a u^2 + 2b u + c, gathered once per interval
-        derivative = np.stack([3.0 * curve.coeffs[:, 0], 2.0 * curve.coeffs[:, 1], curve.coeffs[:, 2]], axis=1)
-
-    def rule(segment: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-        width = high - low
-        u = low[:, None] + width[:, None] * nodes[None, :]  # (M, GAUSS_POINTS)
-        with np.errstate(all="ignore"):
-            if derivative is None:
-                velocity = curve.evaluate(np.repeat(segment, GAUSS_POINTS), u.ravel(), 1).reshape(*u.shape, -1)
-            else:
-                c = derivative[segment][:, None]  # (M, 1, 3, D)
-                at = u[..., None]
-                velocity = (c[..., 0, :] * at + c[..., 1, :]) * at + c[..., 2, :]
-        return width * (_norms(velocity) @ weights)
-
-    segment = np.arange(segments)
-    low, high = np.zeros(segments), np.ones(segments)
-    coarse = rule(segment, low, high)
-    # Rounding noise (in a high-degree polynomial's P') never passes the test
-    # and would double the pending subintervals at every level: a budget of
-    # subintervals per segment stops it (the noise is then in ``error``).
-    budget = min(MAX_INTERVALS, INTERVALS_PER_SEGMENT * segments + 1024)
-    used = segments
-    for refinement in range(MAX_REFINEMENTS + 1):
-        middle = 0.5 * (low + high)
-        left, right = rule(segment, low, middle), rule(segment, middle, high)
-        fine = left + right
-        difference = np.abs(fine - coarse)
-        estimate = float(np.sum(lengths) + np.sum(fine))
-        allowed = rtol * estimate * (high - low) / segments
-        last = refinement == MAX_REFINEMENTS or 2 * segment.size > budget
-        done = (difference <= allowed) | last | ~np.isfinite(fine)
-        np.add.at(lengths, segment[done], fine[done])
-        error += math.fsum(difference[done])
-        keep = ~done
-        if not keep.any():
-            break
-        segment = np.repeat(segment[keep], 2)
-        low = np.stack([low[keep], middle[keep]], axis=1).ravel()
-        high = np.stack([middle[keep], high[keep]], axis=1).ravel()
-        coarse = np.stack([left[keep], right[keep]], axis=1).ravel()
-        used += segment.size
-    return ArcLength(math.fsum(lengths), lengths, error, used)
 
 
 # ---------------------------------------------------------------- convex hull
@@ -419,13 +236,13 @@ def convex_hull_2d(points: np.ndarray) -> np.ndarray:
 def _inside_hull_2d(samples: np.ndarray, control: np.ndarray, tolerance: float) -> bool:
     hull = convex_hull_2d(control)
     if len(hull) == 1:
-        return bool(np.all(_norms(samples - hull[0]) <= tolerance))
+        return bool(np.all(norms(samples - hull[0]) <= tolerance))
     if len(hull) == 2:  # all points on one line: distance to the segment
         start, direction = hull[0], hull[1] - hull[0]
         along = np.clip(((samples - start) @ direction) / (direction @ direction), 0.0, 1.0)
-        return bool(np.all(_norms(samples - (start + along[:, None] * direction)) <= tolerance))
+        return bool(np.all(norms(samples - (start + along[:, None] * direction)) <= tolerance))
     edges = np.roll(hull, -1, axis=0) - hull
-    lengths = _norms(edges)
+    lengths = norms(edges)
     for corner, edge, length in zip(hull, edges, lengths, strict=True):
         # signed distance to the edge's line, positive inside (counter-clockwise hull)
         inside = (edge[0] * (samples[:, 1] - corner[1]) - edge[1] * (samples[:, 0] - corner[0])) / length
@@ -480,7 +297,7 @@ def _nnls(matrix: np.ndarray, target: np.ndarray, start: np.ndarray | None) -> t
             weights = weights + step * (trial - weights)
             passive &= weights > limit
             weights[~passive] = 0.0
-    return float(_norms((matrix @ weights - target)[None, :])[0]), passive
+    return float(norms((matrix @ weights - target)[None, :])[0]), passive
 
 
 # ---------------------------------------------------------------- the report
@@ -519,7 +336,7 @@ class CurveInfo:
 
 def inspect_curve(
     control: ControlCurve,
-    curve: Piecewise,
+    curve: Curve,
     curve_type: str,
     ends: str,
     tension: float = 0.0,
@@ -534,13 +351,13 @@ def inspect_curve(
     points = np.asarray(control.points, dtype=float)
     # Overflow in a measurement shows as inf / null in the report, not as warnings.
     with np.errstate(all="ignore"):
-        low, high = bounding_box(curve)
+        low, high = curve.bounding_box()
         scale = Scale.of(curve, low, high, points)
         inside = None
         if curve_type == "bspline":
             inside = inside_convex_hull(sample(curve, samples_per_segment), points,
                                         scale.position_tolerance(tolerance))
-        length = arc_length(curve)
+        length = curve.arc_length()
         joints = joint_continuity(curve, scale, tolerance)
     return CurveInfo(
         label=label if label is not None else control.curve_id,
@@ -676,7 +493,7 @@ def _jump_note(joints: list[Joint]) -> str:
 
 def format_text(info: CurveInfo) -> str:
     """The human-readable report of one curve."""
-    from spline_cli.read.readers import coordinate_names
+    from spline_cli.common.names import coordinate_names
 
     kind = info.curve_type
     if kind == "cardinal":

@@ -1,7 +1,8 @@
 """The command line: a thin click layer over the library.
 
     app.py       the ``spline-cli`` group and ``main`` (the console script)
-    params.py    option types, the shared curve options, exit-code mapping
+    params.py    option types, messages on stderr, exit-code mapping
+    options.py   the option groups (curve, SVG, sampling) as decorators
     convert.py   ``spline-cli convert``
     commands.py  ``spline-cli info`` and ``spline-cli diff``
     helptext.py  the examples at the end of each --help

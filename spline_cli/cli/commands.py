@@ -1,5 +1,5 @@
 """The ``diff`` and ``info`` commands (issue 5): parse options, call
-spline_cli.diffing / spline_cli.inspect, map errors to exit codes.
+spline_cli.analysis.diff / spline_cli.analysis.info, map errors to exit codes.
 
 spline_cli.cli registers them on the group.  numpy and the library modules
 are imported inside the commands so that ``spline-cli --help`` stays fast.
@@ -11,8 +11,9 @@ import sys
 
 import click
 
-from spline_cli.cli.params import FiniteFloat, curve_options, exit_codes, explicit_settings, warner
 from spline_cli.cli.helptext import EXAMPLES
+from spline_cli.cli.options import curve_options, explicit_settings
+from spline_cli.cli.params import FiniteFloat, exit_codes, warner
 
 EXIT_DIFFERENT = 1
 
@@ -66,8 +67,7 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
-def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format, as_json,
-         tolerance, max_samples, quiet, debug) -> None:
+def info(ctx: click.Context, inputs, settings, input_format, as_json, tolerance, max_samples, quiet, debug) -> None:
     """Report what each curve in INPUT files (or stdin) really is: type, end
     policy, control points, segments, bounding box, arc length, the
     continuity measured at every joint, and for a B-spline whether every
@@ -85,11 +85,7 @@ def info(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, 
         from spline_cli.analysis.info import format_text, inspect_curves, to_dict
         from spline_cli.pipeline.convert import ConvertOptions, read_all
 
-        options = ConvertOptions(
-            settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
-            explicit=explicit_settings(ctx),
-            max_samples=max_samples,
-        )
+        options = ConvertOptions(settings=settings, explicit=explicit_settings(ctx), max_samples=max_samples)
         curves = read_all(list(inputs) or ["-"], input_format, options, warner(quiet))
         reports = inspect_curves(curves, options, tolerance)
         if as_json:

@@ -1,27 +1,23 @@
-"""``spline-cli convert``: parse the options, call spline_cli.pipeline."""
+"""``spline-cli convert``: check the options, then call spline_cli.pipeline
+for one output or a batch (--out-dir)."""
 
 from __future__ import annotations
 
 import os
 import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import click
 
 from spline_cli.cli.helptext import EXAMPLES
-from spline_cli.cli.params import (
-    EXIT_DATA,
-    Colour,
-    FieldList,
-    FiniteFloat,
-    ShowList,
-    catch_termination,
-    curve_options,
-    exit_codes,
-    explicit_settings,
-    say,
-    warner,
-)
-from spline_cli.common.names import OUTPUT_FORMATS, SVG_STYLES
+from spline_cli.cli.options import curve_options, explicit_settings, sampling_options, svg_options
+from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
+from spline_cli.common.names import OUTPUT_FORMATS
+
+if TYPE_CHECKING:  # numpy: imported once a command runs
+    from spline_cli.pipeline.convert import ConvertOptions
+    from spline_cli.pipeline.progress import NoProgress
 
 OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
 
@@ -39,26 +35,8 @@ OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
               help="With --out-dir: convert this many files at a time (default 0: one per CPU core).")
 @click.option("--precision", type=click.IntRange(0, 17),
               help="Round to this many digits after the decimal point (default: exact round trip).")
-@click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay).")
-@click.option("--show", type=ShowList(), default="", metavar="control,points,tangents,joints,curvature",
-              help="SVG: overlay the control polygon, the control points, the tangent at each joint (arrows),"
-                   " the joints, and/or a curvature comb (the CAD fairness picture), comma-separated.")
-@click.option("--svg-style", type=click.Choice(SVG_STYLES), default="polyline", show_default=True,
-              help="SVG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
-                   " (polynomial curves, not piecewise cubic, stay polylines).")
-@click.option("--stroke", type=Colour(), help="SVG: one colour for every curve (default: a distinct colour each);"
-              " #rgb, #rrggbb, rgb(r,g,b) or a name.")
-@click.option("--stroke-width", type=FiniteFloat(0.0), help="SVG: curve line width in user units"
-              " (the data's units; default: the drawing's extent / 300).")
-@click.option("--width", type=click.IntRange(min=1), help="SVG: width in pixels (default: 800 for the longer side).")
-@click.option("--height", type=click.IntRange(min=1), help="SVG: height in pixels; with --width the view box"
-              " is widened about its centre to fill exactly that size.")
-@click.option("--background", type=Colour(), help="SVG: fill the view box with this colour (default: transparent).")
-@click.option("--spacing", type=FiniteFloat(0.0), metavar="D",
-              help="Sample at equal arc-length steps D along the whole curve, ending on its end point"
-                   " (not with -n).")
-@click.option("--tolerance", type=FiniteFloat(0.0), metavar="E",
-              help="Adaptive sampling: as few points as keep the polyline within E of the curve (not with -n).")
+@svg_options
+@sampling_options
 @click.option("--fields", type=FieldList(), metavar="curve,segment,u,t,x,y,dx,dy,ddx,ddy,speed,curvature,s",
               help="CSV/JSON: the columns (keys) to write, comma-separated: the parameters, the coordinates,"
                    " derivatives with respect to t, speed, curvature and arc length s (default: the"
@@ -73,10 +51,8 @@ OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
                    " (default: only when stderr is a terminal and the output is not).")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
-def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, samples, input_format,
-            output_format, output, out_dir, jobs, precision, y_up, show, max_samples, chunk_segments, quiet,
-            show_progress, debug, svg_style, stroke, stroke_width, width, height, background, spacing,
-            tolerance, fields) -> None:
+def convert(ctx: click.Context, inputs, settings, input_format, output_format, output, out_dir, jobs, precision,
+            svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:
     """Convert control points in INPUT files (or stdin) into a spline.
 
     \b
@@ -110,46 +86,39 @@ def convert(ctx: click.Context, inputs, curve_type, tension, alpha, ends, sample
     """
     catch_termination()
     explicit = explicit_settings(ctx)
-    _check_sampling(spacing, tolerance, explicit)
+    inputs = list(inputs) or ["-"]
+    fmt, targets = _check_options(inputs, output, out_dir, output_format, sampling, fields, explicit)
+    with exit_codes(debug):
+        from spline_cli.pipeline.convert import ConvertOptions
+        from spline_cli.pipeline.progress import reporter, wanted
+        from spline_cli.writers.sampled import SvgOptions
+
+        options = ConvertOptions(settings=settings, explicit=explicit, precision=precision, svg=SvgOptions(**svg),
+                                 max_samples=max_samples, chunk_segments=chunk_segments, fields=fields, **sampling)
+        progress = reporter(wanted(show_progress, quiet, output_on_stdout=targets is None and output in (None, "-")))
+        warn = warner(quiet, progress)
+        if targets is None:
+            _run_single(inputs, output, input_format, fmt, options, warn, progress)
+        else:
+            _run_batch(targets, out_dir, input_format, fmt, options, warn, jobs, progress)
+
+
+def _check_options(inputs: list[str], output: str | None, out_dir: str | None, output_format: str | None,
+                   sampling: dict[str, float | None], fields: tuple[str, ...] | None,
+                   explicit: frozenset[str]) -> tuple[str, list[tuple[str, str]] | None]:
+    """The usage errors, before anything is read.  Returns the output format
+    and, with --out-dir, the (input, output) pairs (else None)."""
+    _check_sampling(sampling["spacing"], sampling["tolerance"], explicit)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
-    inputs = list(inputs) or ["-"]
-    with exit_codes(debug):
-        from spline_cli.pipeline.convert import ConvertOptions, SvgOptions
-
-        options = ConvertOptions(
-            settings={"type": curve_type, "ends": ends, "tension": tension, "alpha": alpha, "samples": samples},
-            explicit=explicit,
-            precision=precision,
-            svg=SvgOptions(y_up=y_up, show=show, style=svg_style, stroke=stroke, stroke_width=stroke_width,
-                           width=width, height=height, background=background),
-            max_samples=max_samples,
-            chunk_segments=chunk_segments,
-            spacing=spacing,
-            tolerance=tolerance,
-            fields=fields,
-        )
-        from spline_cli.pipeline.progress import reporter, wanted
-
-        progress = reporter(wanted(show_progress, quiet, output_on_stdout=out_dir is None and output in (None, "-")))
-        warn = warner(quiet, progress)
-        if fields is not None and output_format == "svg":
-            raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
-        if out_dir is not None:
-            with progress:
-                failures = _convert_each(inputs, out_dir, input_format, output_format or "csv", options, warn, jobs,
-                                         progress)
-            if failures:
-                sys.exit(EXIT_DATA)
-            return
-        _check_not_an_input(output, inputs)
-        fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
-        if fields is not None and fmt == "svg":
-            raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
-        from spline_cli.pipeline.convert import convert as run_conversion
-
-        with progress:
-            run_conversion(inputs, output, input_format, fmt, options, warn, progress)
+    _check_fields_format(fields, output_format)
+    if out_dir is not None:
+        fmt = output_format or "csv"
+        return fmt, _batch_targets(inputs, out_dir, fmt)
+    _check_not_an_input(output, inputs)
+    fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
+    _check_fields_format(fields, fmt)
+    return fmt, None
 
 
 def _check_sampling(spacing: float | None, tolerance: float | None, explicit: frozenset[str]) -> None:
@@ -163,6 +132,11 @@ def _check_sampling(spacing: float | None, tolerance: float | None, explicit: fr
         raise click.UsageError("-n/--samples cannot be combined with --spacing or --tolerance")
 
 
+def _check_fields_format(fields: tuple[str, ...] | None, fmt: str | None) -> None:
+    if fields is not None and fmt == "svg":
+        raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
+
+
 def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
     if output is None or output == "-" or not os.path.exists(output):
         return
@@ -171,13 +145,11 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
             raise click.UsageError(f"the output {output!r} is also an input: refusing to overwrite it")
 
 
-def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs, progress=None) -> int:
-    """One output per input; a bad input is reported and the rest go on."""
-    from spline_cli.common.errors import DataError
-
+def _batch_targets(inputs: list[str], out_dir: str, fmt: str) -> list[tuple[str, str]]:
+    """(input, output) for every input: out_dir/<input's name>.<fmt>, never an input."""
     if "-" in inputs:
         raise click.UsageError("--out-dir needs input files, not standard input")
-    targets = {}
+    targets: dict[str, str] = {}
     for path in inputs:
         name = os.path.splitext(os.path.basename(path))[0] + "." + fmt
         target = os.path.join(out_dir, name)
@@ -185,22 +157,36 @@ def _convert_each(inputs, out_dir, input_format, fmt, options, warn, jobs, progr
             raise click.UsageError(f"two inputs would both be written to {target}")
         _check_not_an_input(target, inputs)
         targets[path] = target
-    try:
-        os.makedirs(out_dir, exist_ok=True)
-    except OSError as error:
-        raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
+    return list(targets.items())
+
+
+def _run_single(inputs: list[str], output: str | None, input_format: str | None, fmt: str, options: ConvertOptions,
+                warn: Callable[[str], None], progress: NoProgress) -> None:
+    """Every input into one output (-o, or standard output)."""
+    from spline_cli.pipeline.convert import convert as run_conversion
+
+    with progress:
+        run_conversion(inputs, output, input_format, fmt, options, warn, progress)
+
+
+def _run_batch(targets: list[tuple[str, str]], out_dir: str, input_format: str | None, fmt: str,
+               options: ConvertOptions, warn: Callable[[str], None], jobs: int, progress: NoProgress) -> None:
+    """One output per input; a bad input is reported and the rest go on, then the exit status is 1."""
+    from spline_cli.common.errors import DataError
     from spline_cli.pipeline.convert import available_cores, convert_batch
-    from spline_cli.pipeline.progress import NO_PROGRESS
 
     failures = 0
-    pairs = list(targets.items())
-    batch = convert_batch(pairs, input_format, fmt, options, jobs or available_cores(), progress or NO_PROGRESS)
-    for _path, error, messages in batch:
-        for message in messages:
-            warn(message)
-        if error is not None:
-            say(f"spline-cli: error: {error}", progress)
-            failures += 1
-    return failures
-
-
+    with progress:
+        try:
+            os.makedirs(out_dir, exist_ok=True)
+        except OSError as error:
+            raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
+        for _path, error, messages in convert_batch(targets, input_format, fmt, options, jobs or available_cores(),
+                                                    progress):
+            for message in messages:
+                warn(message)
+            if error is not None:
+                say(f"spline-cli: error: {error}", progress)
+                failures += 1
+    if failures:
+        sys.exit(EXIT_DATA)

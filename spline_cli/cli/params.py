@@ -1,7 +1,7 @@
-"""What the commands share: option types, the curve options, messages on
-stderr and the mapping of exceptions to exit codes (docs/reference.md
-section 7): 0 success, 1 bad data, 2 bad usage (click's convention), 3 an
-internal error (a bug: please report it).  No numpy here.
+"""What the commands share: option types, messages on stderr and the
+mapping of exceptions to exit codes (docs/reference.md section 7): 0
+success, 1 bad data, 2 bad usage (click's convention), 3 an internal error
+(a bug: please report it).  No numpy here.
 """
 
 from __future__ import annotations
@@ -9,12 +9,17 @@ from __future__ import annotations
 import math
 import signal
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from spline_cli.common.names import CURVE_TYPES, END_POLICIES, INPUT_FORMATS, OVERLAYS
+from spline_cli.common.fields import parse_fields
+from spline_cli.common.names import OVERLAYS
+
+if TYPE_CHECKING:
+    from spline_cli.pipeline.progress import NoProgress
 
 EXIT_DATA, EXIT_INTERNAL = 1, 3
 
@@ -63,15 +68,13 @@ class ShowList(click.ParamType):
 
 
 class FieldList(click.ParamType):
-    """Comma-separated output fields (spline_cli.fields)."""
+    """Comma-separated output fields (spline_cli.common.fields)."""
 
     name = "list"
 
     def convert(self, value, param, ctx):
         if isinstance(value, tuple):
             return value
-        from spline_cli.analysis.fields import parse_fields
-
         try:
             return parse_fields(value)
         except ValueError as error:
@@ -79,7 +82,7 @@ class FieldList(click.ParamType):
 
 
 class Colour(click.ParamType):
-    """An SVG colour in a small safe grammar (spline_cli.colors)."""
+    """An SVG colour in a small safe grammar (spline_cli.writers.colors)."""
 
     name = "colour"
 
@@ -92,7 +95,9 @@ class Colour(click.ParamType):
             self.fail(str(error), param, ctx)
 
 
-def warner(quiet: bool, progress=None):
+def warner(quiet: bool, progress: NoProgress | None = None) -> Callable[[str], None]:
+    """A function that prints a warning on stderr (nothing when quiet)."""
+
     def warn(message: str) -> None:
         if not quiet:
             say(f"spline-cli: warning: {message}", progress)
@@ -100,7 +105,7 @@ def warner(quiet: bool, progress=None):
     return warn
 
 
-def say(text: str, progress=None) -> None:
+def say(text: str, progress: NoProgress | None = None) -> None:
     """A line on stderr, stepping around a progress bar being drawn there."""
     if progress is not None and progress.active:
         progress.message(text)
@@ -109,6 +114,7 @@ def say(text: str, progress=None) -> None:
 
 
 def fail(message: str, code: int) -> None:
+    """An error line on stderr, then exit with ``code``."""
     click.echo(f"spline-cli: error: {message}", err=True)
     sys.exit(code)
 
@@ -143,48 +149,12 @@ def exit_codes(debug: bool) -> Iterator[None]:
         sys.exit(EXIT_INTERNAL)
 
 
-def on_signal(number, frame):
-    # Unwind normally, so that temporary output files are removed.
+def on_signal(number: int, frame: Any) -> None:
+    """Unwind normally, so that temporary output files are removed."""
     raise KeyboardInterrupt
 
 
 def catch_termination() -> None:
     """SIGTERM unwinds like an interrupt (no partial output is left)."""
     signal.signal(signal.SIGTERM, on_signal)
-
-
-#: The options that say which curve to build, shared by convert and info.
-CURVE_OPTIONS = (
-    click.option("-t", "--type", "curve_type", type=click.Choice(CURVE_TYPES), default="cardinal",
-                 show_default=True, help="Curve type (listed in spline-cli convert --help)."),
-    click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
-                 help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
-    click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
-                 help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
-    click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
-                 help="End policy (listed in spline-cli convert --help)."),
-    click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
-                 help="Samples per segment N: a curve of S segments gives S*N+1 points."),
-    click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),
-                 help="Input format (default: from the extension, stdin is sniffed)."),
-)
-#: (setting, parameter) of the curve options a JSON curve may also set.
-CURVE_SETTINGS = (("type", "curve_type"), ("tension", "tension"), ("alpha", "alpha"), ("ends", "ends"),
-                  ("samples", "samples"))
-
-
-def curve_options(command):
-    """Declare CURVE_OPTIONS on a command, in this order."""
-    for option in reversed(CURVE_OPTIONS):
-        command = option(command)
-    return command
-
-
-def explicit_settings(ctx: click.Context) -> frozenset[str]:
-    """The curve settings given on the command line: they win over a JSON curve's own."""
-    return frozenset(
-        name for name, param in CURVE_SETTINGS
-        if ctx.get_parameter_source(param) is click.core.ParameterSource.COMMANDLINE
-    )
-
 

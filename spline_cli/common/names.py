@@ -2,12 +2,19 @@
 
 No numpy here: the click layer imports this at start-up to declare its
 choices, and the library checks JSON per-curve options against the same
-tuples.
+tuples.  The curve types are in spline_cli.common.registry.
 """
 
-CURVE_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear", "natural", "monotone")
 END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 INPUT_FORMATS = ("csv", "json", "svg", "geojson")
 OUTPUT_FORMATS = ("csv", "svg", "json")
 OVERLAYS = ("control", "points", "tangents", "joints", "curvature")
 SVG_STYLES = ("polyline", "path")
+
+#: The first three coordinate names; the fourth and later are x4, x5, ...
+COORDINATE_NAMES = ("x", "y", "z")
+
+
+def coordinate_names(dims: int) -> list[str]:
+    """Column names for dims coordinates: x, y, z, then x4, x5, ..."""
+    return [COORDINATE_NAMES[i] if i < 3 else f"x{i + 1}" for i in range(dims)]

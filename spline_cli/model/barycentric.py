@@ -1,15 +1,20 @@
 """The lecture's "direct approach": one polynomial through every point, in
-the second barycentric form (beside the piecewise cubic, as BPoly beside PPoly)."""
+the second barycentric form -- the second implementation of the curve
+protocol (spline_cli.model.curve), beside the piecewise cubic as scipy's
+BPoly beside PPoly."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from spline_cli.model.curve import Curve
+from spline_cli.model.numerics import sequential_sum
+
 
 @dataclass
-class BarycentricPolynomial:
+class BarycentricPolynomial(Curve):
     """One polynomial of degree m-1 through m points at parameters t_i = i
     (the lecture's "direct approach"), evaluated in the second (true)
     barycentric form instead of by inverting the Vandermonde matrix: stable,
@@ -17,35 +22,52 @@ class BarycentricPolynomial:
 
     Span k (t in [k, k+1]) plays the role of segment k, with u = t - k.
     points: (m, dims); weights: (m,) barycentric weights, largest magnitude 1.
+    first, count: the spans this curve covers (``window``): spans first ..
+    first + count - 1 of the polynomial, numbered from 0 (count None: all).
     """
 
     points: np.ndarray
     weights: np.ndarray
     closed: bool = False
+    first: int = 0
+    count: int | None = None
+    _derivatives: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def segment_count(self) -> int:
-        return int(self.points.shape[0] - 1)
+        return int(self.points.shape[0] - 1 - self.first) if self.count is None else self.count
 
     @property
     def dims(self) -> int:
         return int(self.points.shape[1])
 
     @property
-    def breaks(self) -> np.ndarray:
+    def nodes(self) -> np.ndarray:
+        """The parameters t_i = i of the points: (m,)."""
         return np.arange(self.points.shape[0], dtype=float)
 
     @property
+    def breaks(self) -> np.ndarray:
+        return np.arange(self.segment_count + 1, dtype=float)
+
+    @property
     def end_point(self) -> np.ndarray:
-        return self.points[-1].copy()
+        return self.points[self.first + self.segment_count].copy()
+
+    def window(self, first: int, stop: int) -> BarycentricPolynomial:
+        """Spans first .. stop-1 of this curve as a curve of their own (the
+        derivatives' node values are shared, not recomputed)."""
+        return BarycentricPolynomial(self.points, self.weights, self.closed, self.first + first, stop - first,
+                                     self._derivatives)
 
     def evaluate(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
-        t = np.asarray(segment, dtype=float) + np.asarray(u, dtype=float)
+        t = np.asarray(self.first + np.asarray(segment), dtype=float) + np.asarray(u, dtype=float)
         return self.evaluate_at(t, derivative)
 
     def sample_uniform(self, samples_per_segment: int) -> np.ndarray:
         n = samples_per_segment
-        t = (np.arange(self.segment_count * n) // n) + (np.arange(self.segment_count * n) % n) / n
+        index = np.arange(self.segment_count * n)
+        t = (self.first + index // n) + (index % n) / n
         return self.evaluate_at(t)
 
     def node_values(self, derivative: int = 0) -> np.ndarray:
@@ -59,14 +81,17 @@ class BarycentricPolynomial:
         values = self.points
         if derivative == 0:
             return values
-        nodes = self.breaks
+        if derivative in self._derivatives:
+            return self._derivatives[derivative]
+        nodes = self.nodes
         diff = nodes[:, None] - nodes[None, :]
         np.fill_diagonal(diff, 1.0)
         dmat = (self.weights[None, :] / self.weights[:, None]) / diff
         np.fill_diagonal(dmat, 0.0)
-        np.fill_diagonal(dmat, -_sequential_sum(dmat))
+        np.fill_diagonal(dmat, -sequential_sum(dmat))
         for _ in range(derivative):
-            values = _sequential_sum(dmat[:, :, None] * values[None, :, :])
+            values = sequential_sum(dmat[:, :, None] * values[None, :, :])
+        self._derivatives[derivative] = values
         return values
 
     def evaluate_at(self, t: np.ndarray, derivative: int = 0, block: int = 1 << 20) -> np.ndarray:
@@ -78,7 +103,7 @@ class BarycentricPolynomial:
         origin = values[0]
         relative = values - origin
         out = np.empty((t.shape[0], self.dims))
-        nodes = self.breaks
+        nodes = self.nodes
         rows_per_block = max(1, block // (nodes.shape[0] * self.dims))
         for start in range(0, t.shape[0], rows_per_block):
             stop = min(t.shape[0], start + rows_per_block)
@@ -92,17 +117,10 @@ class BarycentricPolynomial:
         exact = diff == 0.0
         kernel = self.weights[None, :] / np.where(exact, 1.0, diff)
         # Sums over the nodes as a plain reduction (no BLAS): deterministic.
-        numer = _sequential_sum(kernel[:, :, None] * relative[None, :, :])
-        result = numer / _sequential_sum(kernel)[:, None] + origin
+        numer = sequential_sum(kernel[:, :, None] * relative[None, :, :])
+        result = numer / sequential_sum(kernel)[:, None] + origin
         on_node = exact.any(axis=1)
         if on_node.any():
             rows = np.nonzero(on_node)[0]
             result[rows] = values[np.argmax(exact[rows], axis=1)]
         return result
-
-
-def _sequential_sum(terms: np.ndarray) -> np.ndarray:
-    """Sum over axis 1 strictly in order (np.add.accumulate is sequential by
-    definition), so that no numpy version or CPU's SIMD reduction can change
-    the last digit: the output stays byte-identical everywhere."""
-    return np.add.accumulate(terms, axis=1)[:, -1]

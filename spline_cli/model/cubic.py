@@ -1,5 +1,6 @@
 """The piecewise cubic: per-segment coefficients over breakpoints, the common
-representation of every local curve type (as scipy's PPoly)."""
+representation of every local curve type (as scipy's PPoly), and the main
+implementation of the curve protocol (spline_cli.model.curve)."""
 
 from __future__ import annotations
 
@@ -7,9 +8,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from spline_cli.model.curve import Curve
+
 
 @dataclass
-class PiecewiseCubic:
+class PiecewiseCubic(Curve):
     """Per-segment cubic coefficients, the common representation of every
     local curve type.
 
@@ -20,12 +23,19 @@ class PiecewiseCubic:
     end_point: (dims,) the exact value P_{S-1}(1), kept separately so that an
     interpolating curve ends exactly on its last point (Horner at u = 1 would
     round).  For a closed curve it is the start point.
+    intervals: (segments,) the knot intervals h_k the segments were built
+    with, when they are not 1 (breaks are their running sum; the difference
+    of two breaks can differ from h_k in the last bit, and derivatives with
+    respect to t divide by h_k itself).  None: np.diff(breaks).
     """
 
     coeffs: np.ndarray
     breaks: np.ndarray
     end_point: np.ndarray
     closed: bool = False
+    intervals: np.ndarray | None = None
+
+    piecewise_cubic = True
 
     @property
     def segment_count(self) -> int:
@@ -52,6 +62,59 @@ class PiecewiseCubic:
         flat = np.ascontiguousarray(self.coeffs.transpose(1, 0, 2)).reshape(4, 1, segments * dims)
         values = horner(flat.transpose(1, 0, 2), u[:, None], 0)  # (N, S*D)
         return values.reshape(samples_per_segment, segments, dims).transpose(1, 0, 2).reshape(-1, dims)
+
+    def steps(self) -> np.ndarray:
+        if self.intervals is not None:
+            return np.asarray(self.intervals, dtype=float)
+        return super().steps()
+
+    def evaluate_grid(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
+        return horner(self.coeffs[segment][:, None], u[..., None], derivative)
+
+    def is_finite(self) -> bool:
+        return bool(np.isfinite(self.coeffs).all())
+
+    def critical_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """(segment, u) where some coordinate has P'(u) = 0, 0 < u < 1: the
+        roots of 3a u^2 + 2b u + c, in their stable form."""
+        coeffs = self.coeffs
+        a, b, c = 3.0 * coeffs[:, 0], 2.0 * coeffs[:, 1], coeffs[:, 2]  # (S, D) each
+        with np.errstate(all="ignore"):
+            root_term = np.sqrt(b * b - 4.0 * a * c)
+            # q = -(b + sign(b) sqrt(disc)) / 2; the roots are q / a and c / q.
+            q = -0.5 * (b + np.where(b < 0.0, -root_term, root_term))
+            first = np.where(a != 0.0, q / a, np.where(b != 0.0, -c / b, np.nan))
+            second = np.where(q != 0.0, c / q, np.nan)
+        roots = np.stack([first, second], axis=-1)  # (S, D, 2)
+        valid = np.isfinite(roots) & (roots > 0.0) & (roots < 1.0)
+        segment = np.broadcast_to(np.arange(coeffs.shape[0])[:, None, None], roots.shape)
+        return segment[valid], roots[valid]
+
+    def head(self, segment: np.ndarray, u: np.ndarray) -> PiecewiseCubic:
+        """P_k restricted to [0, u] is the cubic with coefficients a u^3, b u^2, c u, d."""
+        scale = u[:, None] ** np.arange(3, -1, -1)[None, :]
+        coeffs = self.coeffs[segment] * scale[:, :, None]
+        end = horner(coeffs[-1:], np.ones((1, 1)))[0]
+        return PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), end)
+
+    def bezier_controls(self, next_start: np.ndarray | None = None) -> np.ndarray:
+        """The cubic Bezier control points P1, P2, P3 of every segment: (segments, 3, dims).
+
+        A segment's power form a u^3 + b u^2 + c u + d is the Bezier curve
+        with P0 = d, P1 = d + c/3, P2 = d + (2c + b)/3, P3 = a + b + c + d.
+        P3 is taken as the next segment's d (the same point mathematically:
+        the curve is C0), after the last segment as ``next_start`` (the
+        first d of the segments that follow) or the exact end point, so that
+        a path passes through exactly the points the samples start with.
+        """
+        b, c, d = self.coeffs[:, 1], self.coeffs[:, 2], self.coeffs[:, 3]
+        control = np.empty((d.shape[0], 3, d.shape[1]))
+        with np.errstate(all="ignore"):
+            control[:, 0] = d + c / 3.0
+            control[:, 1] = d + (2.0 * c + b) / 3.0
+        control[:-1, 2] = d[1:]
+        control[-1, 2] = self.end_point if next_start is None else next_start
+        return control
 
 
 def horner(c: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:

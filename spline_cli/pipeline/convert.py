@@ -19,14 +19,19 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from spline_cli.curves.plan import POLYNOMIAL_WARN_POINTS, CurveSpec, plan
 from spline_cli.common.errors import DataError
+from spline_cli.common.names import END_POLICIES
+from spline_cli.common.registry import CURVE_TYPES
+from spline_cli.curves.plan import CurveSpec, plan
+from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
 from spline_cli.model.control import ControlCurve
-from spline_cli.common.names import CURVE_TYPES, END_POLICIES
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
-from spline_cli.read.readers import read_curves
+from spline_cli.read.files import read_curves
 from spline_cli.sampling.uniform import CHUNK_SEGMENTS, sample_blocks
-from spline_cli.writers.formats import SampledCurve, SvgOptions, write_csv, write_json, write_svg
+from spline_cli.writers.csv import write_csv
+from spline_cli.writers.json import write_json
+from spline_cli.writers.sampled import SampledCurve, SvgOptions
+from spline_cli.writers.svg import write_svg
 
 DEFAULTS: dict[str, Any] = {
     "type": "cardinal",
@@ -129,7 +134,9 @@ def sample_curves(
             curve_plan = plan(curve, spec)
             resampled = parameters = None
             if options.spacing is not None or options.tolerance is not None:
-                from spline_cli.sampling.resample import resample_with_parameters  # only then: it needs inspect's arc length
+                from spline_cli.sampling.resample import (
+                    resample_with_parameters,  # only then: it needs inspect's arc length
+                )
 
                 resampled, *parameters = resample_with_parameters(curve_plan, options.spacing, options.tolerance,
                                                                   options.max_samples)
@@ -150,7 +157,8 @@ def sample_curves(
             if resampled is not None:
                 blocks, samples = _already_sampled(resampled), None
             if options.fields is not None:  # the chosen columns, along the coordinates
-                from spline_cli.analysis.fields import check_fields, field_blocks
+                from spline_cli.analysis.fields import field_blocks
+                from spline_cli.common.fields import check_fields
 
                 check_fields(options.fields, curve.dims)
                 blocks = _locate(curve, context, field_blocks(curve_plan, options.fields, samples, blocks,
@@ -191,21 +199,17 @@ def _locate(curve: ControlCurve, context: str, factory):
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
-    if options.fields is not None:
-        from spline_cli.analysis import fields
-
-        if fmt not in ("csv", "json"):
+    """Write the sampled curves in format ``fmt`` (csv, json or svg) with the options' precision."""
+    if fmt == "svg":
+        if options.fields is not None:
             raise ValueError("--fields applies to CSV and JSON output")
-        writer = fields.write_csv if fmt == "csv" else fields.write_json
-        writer(stream, sampled, options.fields, options.precision)
+        from dataclasses import replace
+
+        write_svg(stream, sampled, replace(options.svg, precision=options.precision))
     elif fmt == "csv":
-        write_csv(stream, sampled, options.precision)
+        write_csv(stream, sampled, options.precision, options.fields)
     elif fmt == "json":
-        write_json(stream, sampled, options.precision)
-    elif fmt == "svg":
-        svg = options.svg
-        svg.precision = options.precision
-        write_svg(stream, sampled, svg)
+        write_json(stream, sampled, options.precision, options.fields)
     else:
         raise ValueError(f"unknown output format {fmt!r}")
 

@@ -8,8 +8,9 @@ its own option, which an explicit ``--ends`` overrides like any per-curve
 option.  The ``transform`` attributes of the element and its ancestors are
 applied, so the points are where the drawing shows them (the document's user
 space; the root's ``viewBox`` only fits that space into the picture and is
-not applied).  The XML is parsed by defusedxml: entity declarations (the
-billion laughs, external entities) are refused, nothing is fetched.
+not applied).  The XML is parsed by spline_cli.read.safexml: entity
+declarations (the billion laughs, external entities) are refused, nothing is
+fetched.
 
 GeoJSON (RFC 7946): LineString, MultiLineString, Polygon and MultiPolygon
 geometries, bare or in a Feature, a FeatureCollection or a
@@ -22,15 +23,16 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
-
-Warn = Callable[[str], None]
+from spline_cli.read.jsonin import check_text, json_rows, load_json
+from spline_cli.read.safexml import parse_xml
+from spline_cli.read.sources import Warn
 
 SVG_NAMESPACE = "{http://www.w3.org/2000/svg}"
 #: Elements whose content is not drawn where it stands (templates, clip paths, ...).
@@ -75,49 +77,6 @@ def parse_shapes(data: bytes, fmt: str, warn: Warn) -> list[ControlCurve]:
 # ---------------------------------------------------------------- SVG
 
 
-def _parse_xml(data: bytes) -> tuple[Any, dict[Any, int]]:
-    """The root element and the line of each element's start tag.
-
-    defusedxml refuses entity declarations and external references; a
-    DOCTYPE without an internal subset (SVG 1.1's own) is fine and is not
-    fetched.
-    """
-    import xml.etree.ElementTree as ElementTree
-
-    import defusedxml
-    from defusedxml.ElementTree import DefusedXMLParser
-
-    lines: dict[Any, int] = {}
-
-    class LineRecorder(ElementTree.TreeBuilder):
-        def start(self, tag, attrs):
-            element = super().start(tag, attrs)
-            lines[element] = parser.parser.CurrentLineNumber
-            return element
-
-    parser = DefusedXMLParser(target=LineRecorder(), forbid_dtd=False, forbid_entities=True,
-                              forbid_external=True)
-    try:
-        parser.feed(data)
-        root = parser.close()
-    except defusedxml.EntitiesForbidden as error:
-        raise DataError(
-            f"XML entity declarations are not allowed (<!ENTITY {error.name} ...>): they can expand"
-            " to gigabytes or read other files; remove them from the DOCTYPE"
-        ) from None
-    except defusedxml.DTDForbidden:  # pragma: no cover - DTDs are allowed
-        raise DataError("XML document type declarations are not allowed") from None
-    except defusedxml.ExternalReferenceForbidden as error:
-        raise DataError(f"XML external references are not allowed ({error.sysid})") from None
-    except ElementTree.ParseError as error:
-        line, column = error.position
-        reason = str(error).split(":")[0]
-        raise DataError(f"not well-formed XML: {reason}", line=line, column=column + 1) from None
-    except RecursionError:
-        raise DataError("XML is nested too deeply") from None
-    return root, lines
-
-
 def _local_name(tag: Any) -> str | None:
     """An SVG element's name (SVG namespace or none), else None."""
     if not isinstance(tag, str):  # comments and processing instructions
@@ -144,7 +103,7 @@ class _Element:
 
 def parse_svg(data: bytes, warn: Warn) -> list[ControlCurve]:
     """One curve per polyline, polygon and path subpath, in document order."""
-    root, lines = _parse_xml(data)
+    root, lines = parse_xml(data)
     if _local_name(root.tag) != "svg":
         raise DataError(f"not an SVG document: the root element is <{root.tag}>, not <svg>")
     curves: list[ControlCurve] = []
@@ -396,9 +355,7 @@ def _apply(transform: tuple[float, ...], points: np.ndarray, where: _Element) ->
 
 def parse_geojson(data: bytes, warn: Warn) -> list[ControlCurve]:
     """The curves of a GeoJSON text."""
-    from spline_cli.read.readers import decode_text, load_json
-
-    document = load_json(decode_text(data))
+    document = load_json(data)
     if not isinstance(document, dict) or document.get("type") not in GEOJSON_TYPES:
         raise DataError("expected a GeoJSON object with \"type\": FeatureCollection, Feature, LineString,"
                         " MultiLineString, Polygon or MultiPolygon")
@@ -438,15 +395,13 @@ def _feature_curves(feature: Any, where: str, warn: Warn) -> list[ControlCurve]:
 
 def _feature_id(feature: dict, prefix: str) -> Any:
     """The Feature's "id", else its properties' "name", else None (its position)."""
-    from spline_cli.read.readers import _check_text
-
     candidates = [(feature.get("id"), prefix + "id")]
     properties = feature.get("properties")
     if isinstance(properties, dict):
         candidates.append((properties.get("name"), prefix + "properties.name"))
     for value, where in candidates:
         if isinstance(value, str) and value:
-            _check_text(value, where)
+            check_text(value, where)
             return value
         if type(value) in (int, float) and math.isfinite(value):
             return value
@@ -465,8 +420,6 @@ def _named(lines: list[tuple[np.ndarray, bool]], base_id: Any) -> list[ControlCu
 
 def _geometry_lines(geometry: Any, where: str, warn: Warn) -> list[tuple[np.ndarray, bool]]:
     """((n, dims) positions, closed) for each line or ring of a geometry."""
-    from spline_cli.read.readers import _json_rows
-
     label = where or "geometry"
     if not isinstance(geometry, dict) or geometry.get("type") not in GEOJSON_GEOMETRIES:
         raise DataError(f"{label}: expected a GeoJSON geometry object")
@@ -497,7 +450,7 @@ def _geometry_lines(geometry: Any, where: str, warn: Warn) -> list[tuple[np.ndar
     closed = kind in ("Polygon", "MultiPolygon")
     lines = []
     for value, path in lists:
-        points = _json_rows(value, path)
+        points = json_rows(value, path)
         if closed and len(points) > 1 and np.array_equal(points[0], points[-1]):
             points = points[:-1]  # a linear ring repeats its first position at the end
         lines.append((points, closed))

@@ -8,32 +8,21 @@
   the curve lies within E of its chord (the polyline stays within E of the
   true curve, measured on the polynomial pieces).
 
-Both work for every curve type through the common interface of
-``spline_cli.model`` (``segment_count``, ``evaluate(segment, u,
-derivative)``, ``end_point``, ``closed``) and hold the samples of one curve.
-Arc lengths come from ``inspect.arc_length`` (adaptive Gauss-Legendre on
-|P'(u)|), the one arc-length routine of the project.
+Both work for every curve type through the curve protocol
+(spline_cli.model.curve: ``arc_length``, ``locate_lengths``,
+``evaluate_grid``, ``end_point``) and hold the samples of one curve.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.analysis.info import _norms, arc_length
-from spline_cli.model.barycentric import BarycentricPolynomial
-from spline_cli.model.cubic import PiecewiseCubic, horner
-
-Piecewise = PiecewiseCubic | BarycentricPolynomial
+from spline_cli.model.curve import Curve
+from spline_cli.model.numerics import check_finite, norms, overflow
 
 #: Accuracy of every step of --spacing, relative to D (the issue asks 1e-6).
 SPACING_RTOL = 1e-9
-#: Newton iterations (each safeguarded by bisection) before giving up.
-MAX_NEWTON = 60
-#: Targets solved at a time (bounds the quadrature's memory).
-TARGET_BLOCK = 1 << 14
 #: Points at which a chord's distance to the curve is measured, and the
 #: share of E kept as a margin for the maximum falling between them.
 CHORD_PROBES = 65
@@ -45,51 +34,6 @@ CHORD_BISECTIONS = 40
 CHORD_SLACK = 1e-3
 #: Segments whose chords are searched at a time (bounds the probes' memory).
 CHORD_BLOCK = 2048
-
-
-@dataclass
-class SubPieces:
-    """Pieces [low_j, high_j] of segments segment_j of a curve, each as a
-    segment of its own over v in [0, 1]: lets ``arc_length`` measure partial
-    segment lengths, for either kind of curve."""
-
-    curve: Piecewise
-    segment: np.ndarray
-    low: np.ndarray
-    high: np.ndarray
-
-    @property
-    def segment_count(self) -> int:
-        return int(self.segment.shape[0])
-
-    def evaluate(self, piece: np.ndarray, v: np.ndarray, derivative: int = 0) -> np.ndarray:
-        piece = np.asarray(piece)
-        width = self.high[piece] - self.low[piece]
-        u = self.low[piece] + width * np.asarray(v, dtype=float)
-        values = self.curve.evaluate(self.segment[piece], u, derivative)
-        return values * (width**derivative)[:, None] if derivative else values
-
-
-def partial_lengths(curve: Piecewise, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Arc length of segment_j from u = 0 to u_j, for each j: (len(u),)."""
-    lengths = np.zeros(u.shape[0])
-    positive = u > 0.0
-    if positive.any():
-        if isinstance(curve, PiecewiseCubic):
-            # P_k restricted to [0, u] is the cubic with coefficients a u^3, b u^2, c u, d.
-            scale = u[positive, None] ** np.arange(3, -1, -1)[None, :]
-            coeffs = curve.coeffs[segment[positive]] * scale[:, :, None]
-            pieces = PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), coeffs[-1, 3])
-        else:
-            pieces = SubPieces(curve, segment[positive], np.zeros(int(positive.sum())), u[positive])
-        lengths[positive] = arc_length(pieces).segments
-    return lengths
-
-
-def _end(curve: Piecewise, first: np.ndarray) -> np.ndarray:
-    if curve.closed:
-        return first
-    return np.asarray(curve.end_point, dtype=float)[None, :]
 
 
 def _check_count(count: int, max_samples: int | None, what: str) -> None:
@@ -107,15 +51,15 @@ def spacing_targets(total: float, spacing: float) -> np.ndarray:
     return np.arange(count) * spacing
 
 
-def by_spacing(curve: Piecewise, spacing: float, max_samples: int | None = None) -> np.ndarray:
+def by_spacing(curve: Curve, spacing: float, max_samples: int | None = None) -> np.ndarray:
     """Samples at equal arc-length steps ``spacing`` (D), then the end point: (m, dims)."""
     segment, u = spacing_parameters(curve, spacing, max_samples)
     with np.errstate(all="ignore"):
         points = curve.evaluate(segment, u)
-    return np.concatenate([points, _end(curve, points[:1])])
+    return np.concatenate([points, np.asarray(curve.end_point, dtype=float)[None, :]])
 
 
-def spacing_parameters(curve: Piecewise, spacing: float,
+def spacing_parameters(curve: Curve, spacing: float,
                        max_samples: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Segment and u of the samples at arc lengths 0, D, 2D, ... (without
     the end point).
@@ -126,62 +70,25 @@ def spacing_parameters(curve: Piecewise, spacing: float,
     kept inside a bracket that bisection shrinks when Newton would leave it.
     """
     with np.errstate(all="ignore"):
-        lengths = arc_length(curve).segments
+        lengths = curve.arc_length().segments
     total = float(np.sum(lengths))
     if not np.isfinite(total):
         raise DataError("the curve's arc length is not finite (values too large)")
-    starts = np.concatenate([[0.0], np.cumsum(lengths)])
     count = int(np.ceil(total / spacing - 1e-6)) + 1 if total > 0.0 else 2
     _check_count(count, max_samples, f"arc length {total:.6g} in steps of {spacing:g}")
-    targets = spacing_targets(total, spacing)
-    # The segment of each target; zero-length segments are skipped ('right').
-    segment = np.clip(np.searchsorted(starts, targets, side="right") - 1, 0, curve.segment_count - 1)
-    u = np.empty(targets.shape[0])
-    for first in range(0, targets.shape[0], TARGET_BLOCK):
-        part = slice(first, first + TARGET_BLOCK)
-        u[part] = _invert(curve, segment[part], targets[part] - starts[segment[part]], lengths[segment[part]],
-                          spacing * SPACING_RTOL)
-    return segment, u
+    return curve.locate_lengths(spacing_targets(total, spacing), lengths, spacing * SPACING_RTOL)
 
 
-def _invert(curve: Piecewise, segment: np.ndarray, remaining: np.ndarray, lengths: np.ndarray,
-            accuracy: float) -> np.ndarray:
-    """u with L_k(u) = remaining, to ``accuracy`` in length, per target."""
-    low, high = np.zeros(segment.shape[0]), np.ones(segment.shape[0])
-    with np.errstate(all="ignore"):
-        u = np.where(lengths > 0.0, np.clip(remaining / lengths, 0.0, 1.0), 0.0)
-    active = (remaining > 0.0) & (lengths > 0.0)
-    u[~active] = 0.0
-    for _ in range(MAX_NEWTON):
-        if not active.any():
-            break
-        index = np.flatnonzero(active)
-        with np.errstate(all="ignore"):
-            error = partial_lengths(curve, segment[index], u[index]) - remaining[index]
-            speed = _norms(curve.evaluate(segment[index], u[index], 1))
-        done = np.abs(error) <= accuracy
-        low[index] = np.where(error < 0.0, u[index], low[index])
-        high[index] = np.where(error > 0.0, u[index], high[index])
-        with np.errstate(all="ignore"):
-            step = u[index] - error / speed
-        inside = np.isfinite(step) & (step > low[index]) & (step < high[index])
-        step = np.where(inside, step, 0.5 * (low[index] + high[index]))
-        stuck = high[index] - low[index] <= 4.0 * np.finfo(float).eps
-        u[index] = np.where(done | stuck, u[index], step)
-        active[index[done | stuck]] = False
-    return u
-
-
-def by_tolerance(curve: Piecewise, tolerance: float, max_samples: int | None = None) -> np.ndarray:
+def by_tolerance(curve: Curve, tolerance: float, max_samples: int | None = None) -> np.ndarray:
     """Adaptive samples: every piece of the curve between consecutive
     samples within ``tolerance`` (E) of its chord: (m, dims)."""
     segment, u = tolerance_parameters(curve, tolerance, max_samples)
     with np.errstate(all="ignore"):
         points = curve.evaluate(segment, u)
-    return np.concatenate([points, _end(curve, points[:1])])
+    return np.concatenate([points, np.asarray(curve.end_point, dtype=float)[None, :]])
 
 
-def tolerance_parameters(curve: Piecewise, tolerance: float,
+def tolerance_parameters(curve: Curve, tolerance: float,
                          max_samples: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Segment and u of the adaptive samples of ``by_tolerance`` (without
     the end point).
@@ -216,31 +123,23 @@ def tolerance_parameters(curve: Piecewise, tolerance: float,
     return segment, u
 
 
-def _values(curve: Piecewise, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """P_k(u) at u of shape (m, probes) for segments (m,): (m, probes, dims)."""
-    if isinstance(curve, PiecewiseCubic):
-        return horner(curve.coeffs[segment][:, None], u[:, :, None])
-    probes = u.shape[1]
-    return curve.evaluate(np.repeat(segment, probes), u.ravel()).reshape(segment.shape[0], probes, -1)
-
-
-def chord_deviation(curve: Piecewise, segment: np.ndarray, start: np.ndarray, end: np.ndarray,
+def chord_deviation(curve: Curve, segment: np.ndarray, start: np.ndarray, end: np.ndarray,
                     probes: int = CHORD_PROBES) -> np.ndarray:
     """Largest distance from P_k(u), u in [start, end], to the chord
     P_k(start) P_k(end), measured at ``probes`` points: (len(segment),)."""
     fractions = np.linspace(0.0, 1.0, probes)
     u = start[:, None] + (end - start)[:, None] * fractions[None, :]
     with np.errstate(all="ignore"):
-        values = _values(curve, segment, u)
+        values = curve.evaluate_grid(segment, u)
         first, last = values[:, :1], values[:, -1:]
         chord = last - first
         length2 = np.sum(chord * chord, axis=-1)
         along = np.sum((values - first) * chord, axis=-1) / np.where(length2 > 0.0, length2, 1.0)
         nearest = first + np.clip(along, 0.0, 1.0)[..., None] * chord
-        return np.max(_norms(values - nearest), axis=1)
+        return np.max(norms(values - nearest), axis=1)
 
 
-def _farthest_chords(curve: Piecewise, segment: np.ndarray, start: np.ndarray, allowed: float) -> np.ndarray:
+def _farthest_chords(curve: Curve, segment: np.ndarray, start: np.ndarray, allowed: float) -> np.ndarray:
     """For each segment, the end u <= 1 of a chord from ``start`` within
     ``allowed``, as far as a bracketed search finds (to CHORD_SLACK).
 
@@ -294,17 +193,16 @@ def resample_with_parameters(curve_plan, spacing: float | None, tolerance: float
     (m,), (m,): the last sample, the end point, at u = 1 of the last segment."""
     if spacing is None and tolerance is None:
         return None
-    from spline_cli.sampling.uniform import check_finite
-
     with np.errstate(all="ignore"):
         curve = curve_plan.build()
-    check_finite(np.asarray(curve.coeffs if isinstance(curve, PiecewiseCubic) else curve.points))
+    if not curve.is_finite():
+        raise overflow()
     if spacing is not None:
         segment, u = spacing_parameters(curve, spacing, max_samples)
     else:
         segment, u = tolerance_parameters(curve, tolerance, max_samples)
     with np.errstate(all="ignore"):
         points = curve.evaluate(segment, u)
-    points = np.concatenate([points, _end(curve, points[:1])])
+    points = np.concatenate([points, np.asarray(curve.end_point, dtype=float)[None, :]])
     check_finite(points)
     return points, np.append(segment, curve.segment_count - 1), np.append(u, 1.0)

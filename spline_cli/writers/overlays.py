@@ -17,16 +17,16 @@ from typing import Any
 
 import numpy as np
 
-from spline_cli.model.cubic import horner
-from spline_cli.sampling.uniform import CHUNK_SEGMENTS, check_finite
+from spline_cli.model.numerics import check_finite, curvature_from
+from spline_cli.sampling.uniform import CHUNK_SEGMENTS
 
 #: The longest curvature tooth, as a fraction of the drawing's extent.
 COMB_FRACTION = 0.15
 
 
 def has_pieces(plan: Any) -> bool:
-    """Whether the plan is piecewise cubic (every type but ``polynomial``)."""
-    return plan is not None and hasattr(plan, "piece")
+    """Whether the plan's curve is piecewise cubic (every type but ``polynomial``)."""
+    return plan is not None and plan.piece(0, 1).piecewise_cubic
 
 
 # ------------------------------------------------------------- Bézier
@@ -41,43 +41,17 @@ def bezier_start(plan: Any) -> np.ndarray:
 
 
 def bezier_blocks(plan: Any, chunk_segments: int = CHUNK_SEGMENTS) -> Iterator[np.ndarray]:
-    """The control points P1, P2, P3 of every segment, three rows a segment.
-
-    A segment's power form a u^3 + b u^2 + c u + d is the cubic Bézier curve
-    with P0 = d, P1 = d + c/3, P2 = d + (2c + b)/3, P3 = a + b + c + d.  P3 is
-    taken as the next segment's d (the same point mathematically; the curve
-    is C0), and as the plan's exact end point after the last segment, so the
-    path passes through exactly the points the samples start each segment
-    with.  The blocks do not depend on chunk_segments.
-    """
+    """The control points P1, P2, P3 of every segment, three rows a segment
+    (PiecewiseCubic.bezier_controls, a chunk of segments at a time; the
+    last P3 of a chunk is where the next chunk starts, so the blocks do not
+    depend on chunk_segments)."""
     total = plan.segment_count
-    pending = None  # the previous chunk, waiting for its last P3
-    first_start = None
-    piece = None
     for first in range(0, total, chunk_segments):
         with np.errstate(all="ignore"):
-            piece = plan.piece(first, min(total, first + chunk_segments))
-            b, c, d = piece.coeffs[:, 1], piece.coeffs[:, 2], piece.coeffs[:, 3]
-            control = np.empty((d.shape[0], 3, d.shape[1]))
-            control[:, 0] = d + c / 3.0
-            control[:, 1] = d + (2.0 * c + b) / 3.0
-        control[:-1, 2] = d[1:]
-        if pending is None:
-            first_start = d[0].copy()
-        else:
-            pending[-1, 2] = d[0]
-            yield _checked(pending)
-        pending = control
-    if pending is None:
-        return
-    pending[-1, 2] = first_start if plan.closed else piece.end_point
-    yield _checked(pending)
-
-
-def _checked(control: np.ndarray) -> np.ndarray:
-    rows = control.reshape(-1, control.shape[2])
-    check_finite(rows)
-    return rows
+            control = plan.piece(first, min(total, first + chunk_segments)).bezier_controls()
+        rows = control.reshape(-1, control.shape[2])
+        check_finite(rows)
+        yield rows
 
 
 # ------------------------------------------------------------- derivatives
@@ -87,16 +61,11 @@ def _derivatives(plan: Any, first: int, stop: int, u: np.ndarray) -> tuple[np.nd
     """Position and first and second derivatives with respect to u, at every
     local parameter in u of segments first..stop-1: three (k * len(u), dims)
     arrays, segment-major."""
-    segments = np.repeat(np.arange(first, stop), u.shape[0])
+    segments = np.repeat(np.arange(stop - first), u.shape[0])
     local = np.tile(u, stop - first)
     with np.errstate(all="ignore"):
-        if has_pieces(plan):
-            coeffs = plan.piece(first, stop).coeffs[segments - first]
-            at = local[:, None]
-            return horner(coeffs, at, 0), horner(coeffs, at, 1), horner(coeffs, at, 2)
-        polynomial = plan.build()
-        t = segments + local
-        return polynomial.evaluate_at(t), polynomial.evaluate_at(t, 1), polynomial.evaluate_at(t, 2)
+        piece = plan.piece(first, stop)
+        return tuple(piece.evaluate(segments, local, order) for order in range(3))
 
 
 def _joint_parameters(plan: Any, chunk_segments: int) -> Iterator[tuple[int, int, np.ndarray]]:
@@ -130,17 +99,6 @@ def joints(plan: Any, chunk_segments: int = CHUNK_SEGMENTS) -> Iterator[tuple[np
 # ------------------------------------------------------------- curvature
 
 
-def curvature_2d(first: np.ndarray, second: np.ndarray) -> np.ndarray:
-    """Signed curvature of the x, y projection, (rows,):
-    kappa = (x' y'' - y' x'') / |r'|^3, positive where the curve turns left.
-    Where the speed is 0 (a cusp of coincident points) it is taken as 0."""
-    dx, dy, ddx, ddy = first[:, 0], first[:, 1], second[:, 0], second[:, 1]
-    with np.errstate(all="ignore"):
-        speed = np.hypot(dx, dy)
-        kappa = (dx * ddy - dy * ddx) / speed**3
-    return np.where(np.isfinite(kappa), kappa, 0.0)
-
-
 def _comb_parameters(samples_per_segment: int) -> np.ndarray:
     """u = 0, 1/N, ..., (N-1)/N and also 1: at each joint both segments get a
     tooth on the same base point, so a jump in curvature (a C1 joint) shows."""
@@ -152,7 +110,8 @@ def _comb_chunks(plan: Any, samples_per_segment: int, chunk_segments: int):
     total = plan.segment_count
     for first in range(0, total, chunk_segments):
         position, velocity, acceleration = _derivatives(plan, first, min(total, first + chunk_segments), u)
-        yield position, velocity, curvature_2d(velocity, acceleration)
+        # the drawing's curvature: of the x, y projection, signed (the model's formula)
+        yield position, velocity, curvature_from(velocity[:, :2], acceleration[:, :2])
 
 
 def largest_curvature(plan: Any, samples_per_segment: int, chunk_segments: int = CHUNK_SEGMENTS) -> float:

@@ -1,0 +1,108 @@
+"""The option groups commands declare, each as one decorator that hands the
+command the group's values as one dict (no numpy here):
+
+    curve_options     -t/--type, --tension, --alpha, -e/--ends, -n/--samples
+                      as ``settings`` (ConvertOptions.settings), and --from
+                      as ``input_format``; convert and info
+    svg_options       --y-up, --show, --svg-style, --stroke, --stroke-width,
+                      --width, --height, --background as ``svg`` (the fields
+                      of writers.sampled.SvgOptions); convert
+    sampling_options  --spacing, --tolerance as ``sampling`` (the fields of
+                      ConvertOptions); convert
+
+A group's options appear in --help in the order declared here.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import click
+
+from spline_cli.cli.params import Colour, FiniteFloat, ShowList
+from spline_cli.common.names import END_POLICIES, INPUT_FORMATS, SVG_STYLES
+from spline_cli.common.registry import CURVE_TYPES
+
+Command = TypeVar("Command", bound=Callable[..., Any])
+
+
+def option_group(keyword: str, options: dict[str, Callable[[Command], Command]]) -> Callable[[Command], Command]:
+    """A decorator that declares ``options`` on a command, in this order, and
+    hands the command their values as one dict, the keyword argument
+    ``keyword``.  The keys of ``options`` are the options' parameter names."""
+
+    def decorate(command: Command) -> Command:
+        @functools.wraps(command)
+        def gathered(*args: Any, **kwargs: Any) -> Any:
+            kwargs[keyword] = {name: kwargs.pop(name) for name in options}
+            return command(*args, **kwargs)
+
+        for option in reversed(options.values()):
+            gathered = option(gathered)
+        return gathered
+
+    return decorate
+
+
+#: The options that say which curve to build (the settings a JSON curve may also give), shared by convert and info.
+CURVE_SETTINGS = {
+    "type": click.option("-t", "--type", type=click.Choice(CURVE_TYPES), default="cardinal", show_default=True,
+                         help="Curve type (listed in spline-cli convert --help)."),
+    "tension": click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
+                            help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
+    "alpha": click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
+                          help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
+    "ends": click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
+                         help="End policy (listed in spline-cli convert --help)."),
+    "samples": click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
+                            help="Samples per segment N: a curve of S segments gives S*N+1 points."),
+}
+INPUT_FORMAT = click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),
+                            help="Input format (default: from the extension, stdin is sniffed).")
+
+
+def curve_options(command: Command) -> Command:
+    """Declare CURVE_SETTINGS (as the dict ``settings``), then --from (as ``input_format``)."""
+    return option_group("settings", CURVE_SETTINGS)(INPUT_FORMAT(command))
+
+
+def explicit_settings(ctx: click.Context) -> frozenset[str]:
+    """The curve settings given on the command line: they win over a JSON curve's own."""
+    return frozenset(
+        name for name in CURVE_SETTINGS
+        if ctx.get_parameter_source(name) is click.core.ParameterSource.COMMANDLINE
+    )
+
+
+svg_options = option_group("svg", {
+    "y_up": click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay)."),
+    "show": click.option("--show", type=ShowList(), default="", metavar="control,points,tangents,joints,curvature",
+                         help="SVG: overlay the control polygon, the control points, the tangent at each joint"
+                              " (arrows), the joints, and/or a curvature comb (the CAD fairness picture),"
+                              " comma-separated."),
+    "style": click.option("--svg-style", "style", type=click.Choice(SVG_STYLES), default="polyline",
+                          show_default=True,
+                          help="SVG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
+                               " (polynomial curves, not piecewise cubic, stay polylines)."),
+    "stroke": click.option("--stroke", type=Colour(), help="SVG: one colour for every curve (default: a distinct"
+                           " colour each); #rgb, #rrggbb, rgb(r,g,b) or a name."),
+    "stroke_width": click.option("--stroke-width", type=FiniteFloat(0.0), help="SVG: curve line width in user units"
+                                 " (the data's units; default: the drawing's extent / 300)."),
+    "width": click.option("--width", type=click.IntRange(min=1),
+                          help="SVG: width in pixels (default: 800 for the longer side)."),
+    "height": click.option("--height", type=click.IntRange(min=1), help="SVG: height in pixels; with --width the"
+                           " view box is widened about its centre to fill exactly that size."),
+    "background": click.option("--background", type=Colour(),
+                               help="SVG: fill the view box with this colour (default: transparent)."),
+})
+
+sampling_options = option_group("sampling", {
+    "spacing": click.option("--spacing", type=FiniteFloat(0.0), metavar="D",
+                            help="Sample at equal arc-length steps D along the whole curve, ending on its end point"
+                                 " (not with -n)."),
+    "tolerance": click.option("--tolerance", type=FiniteFloat(0.0), metavar="E",
+                              help="Adaptive sampling: as few points as keep the polyline within E of the curve"
+                                   " (not with -n)."),
+})

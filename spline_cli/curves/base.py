@@ -1,0 +1,206 @@
+"""The mechanism every local curve type shares (the lecture's local control:
+a segment depends on a window of four points, or two points and their
+tangents).
+
+A ``LocalPlan`` says how the end policy pads the point list, how wide a
+window is, and which function turns a run of padded points into segment
+coefficients.  Because each segment depends on its own window only, a plan
+builds any range of segments on its own (``piece``): the converter streams a
+curve of any length in chunks, byte-identical to building it whole.  The end
+policies are small variations of one thing: the padding.
+
+Translation commutativity (blending functions sum to 1) lets every segment
+be computed in coordinates relative to its own point p_k, with p_k added back
+to the constant coefficient: the curve then starts exactly on p_k, and huge
+offsets (1e15 + small wiggles) keep their small details.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from spline_cli.model.basis import apply_basis
+from spline_cli.model.cubic import PiecewiseCubic, horner
+
+
+@dataclass(frozen=True)
+class CurveSpec:
+    """How to build a curve: the options of docs/reference.md sections 2 and 3."""
+
+    curve_type: str = "cardinal"
+    ends: str = "clamped"
+    tension: float = 0.0
+    alpha: float = 0.5
+
+
+
+@dataclass(frozen=True)
+class Padding:
+    """How an end policy extends the point list before it is cut into windows.
+
+    before / after: rows added in front of p_0 and after p_{n-1};
+    mode: ``loop`` (indices modulo n: "loop the spline around"), ``repeat``
+    ("double up end points", tripled for a clamped B-spline), ``reflect``
+    (a phantom point 2 p_0 - p_1 through each end point), or ``mirror``
+    (p_{-1} = p_1, p_n = p_{n-2}: the tangent s (p_1 - p_{-1}) at p_0 is
+    zero, d3-shape's end treatment; also for Catmull-Rom, where the mirrored
+    knot interval equals the real one).
+    """
+
+    before: int = 0
+    after: int = 0
+    mode: str = "repeat"
+
+    def rows(self, points: Any, start: int, stop: int) -> np.ndarray:
+        """Rows start..stop-1 of the padded list, reading only those points."""
+        n, dims = points.shape[0], points.shape[1]
+        first, last = start - self.before, stop - self.before  # indices into points
+        parts = []
+        if first < 0:
+            parts.append(self._outside(points, range(first, min(0, last)), dims))
+        if last > 0 and first < n:
+            parts.append(np.asarray(points[max(first, 0) : min(last, n)], dtype=float))
+        if last > n:
+            parts.append(self._outside(points, range(max(n, first), last), dims))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts)
+
+    def _outside(self, points: Any, indices: range, dims: int) -> np.ndarray:
+        """Padding rows for indices before 0 or past n - 1."""
+        n = points.shape[0]
+        rows = []
+        for index in indices:
+            if self.mode == "loop":
+                rows.append(np.asarray(points[index % n], dtype=float))
+            elif self.mode == "mirror":  # p_{-1} = p_1, p_n = p_{n-2}: zero end tangents
+                rows.append(np.asarray(points[-index if index < 0 else 2 * (n - 1) - index], dtype=float))
+            elif self.mode == "reflect":
+                end, inner = (0, 1) if index < 0 else (n - 1, n - 2)
+                phantom = reflect_phantom(np.asarray(points[end], dtype=float), np.asarray(points[inner], dtype=float))
+                rows.append(phantom)
+            else:
+                rows.append(np.asarray(points[0 if index < 0 else n - 1], dtype=float))
+        return np.array(rows).reshape(-1, dims)
+
+
+def reflect_phantom(end: np.ndarray, inner: np.ndarray) -> np.ndarray:
+    """The phantom point 2 end - inner.  Near the top of double range 2 end
+    overflows where end + (end - inner) does not (coincident points there)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        phantom = 2.0 * end - inner
+        return np.where(np.isfinite(phantom), phantom, end + (end - inner))
+
+
+def window_padding(ends: str, repeat: int = 1, reflect: bool = False) -> Padding:
+    """Padding for the four-point window types."""
+    if ends == "open":
+        return Padding()
+    if ends == "closed":
+        return Padding(1, 2, "loop")
+    if ends == "zero":
+        return Padding(1, 1, "mirror")
+    if reflect:
+        return Padding(1, 1, "reflect")
+    return Padding(repeat, repeat, "repeat")
+
+
+def pair_padding(closed: bool) -> Padding:
+    """Padding for the two-point types: a closed curve joins p_{n-1} back to p_0."""
+    return Padding(0, 1, "loop") if closed else Padding()
+
+
+# ------------------------------------------------------------- segment functions
+
+
+def windows(padded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sliding windows of four points, relative to each window's p_k.
+
+    padded: (m, dims) -> local geometry (m - 3, 4, dims) and origins (m - 3, dims).
+    """
+    view = np.lib.stride_tricks.sliding_window_view(padded, 4, axis=0)  # (m-3, D, 4)
+    geometry = np.swapaxes(view, 1, 2)
+    origin = geometry[:, 1, :]
+    return geometry - origin[:, None, :], origin.copy()
+
+
+def matrix_segments(matrix: np.ndarray, scale: float) -> Callable:
+    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four."""
+
+    def segments(padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        local, origin = windows(padded)
+        coeffs = apply_basis(matrix, local)
+        if scale != 1.0:
+            coeffs /= scale
+        coeffs[:, 3] += origin
+        return coeffs, np.ones(coeffs.shape[0])
+
+    return segments
+
+
+# ------------------------------------------------------------- plans
+
+
+@dataclass
+class LocalPlan:
+    """A local curve type applied to one curve's points.
+
+    points / tangents: (n, dims) arrays or PointStores (only the rows a
+    range needs are read); width: points per window (4, or 2 for hermite and
+    linear); segments: the type's function from padded rows to
+    (coefficients, knot intervals).
+    """
+
+    points: Any
+    tangents: Any
+    padding: Padding
+    width: int
+    segments: Callable
+    segment_count: int
+    closed: bool
+
+    def piece(self, first: int, stop: int) -> PiecewiseCubic:
+        """Segments first..stop-1 as a curve of their own (breaks relative to
+        segment ``first``); its end point is exactly where segment ``stop``
+        starts, or the curve's end point."""
+        coeffs, intervals = self.coefficients(first, stop)
+        breaks = np.cumsum(np.concatenate([[0.0], intervals]))
+        if stop == self.segment_count:
+            end = self.end_point()
+        else:
+            end = self.coefficients(stop, stop + 1)[0][0, 3]
+        return PiecewiseCubic(coeffs, breaks, end, self.closed, intervals)
+
+    def coefficients(self, first: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
+        """Coefficients (stop - first, 4, dims) and knot intervals h_k
+        (stop - first,) of segments first..stop-1 (h_k = 1 except for
+        catmull-rom with alpha > 0 and monotone, whose t is x - x_0)."""
+        rows = self.padding.rows(self.points, first, stop + self.width - 1)
+        tangent_rows = None
+        if self.tangents is not None:
+            tangent_rows = self.padding.rows(self.tangents, first, stop + self.width - 1)
+        return self.segments(rows, tangent_rows)
+
+    def end_point(self) -> np.ndarray:
+        """P_{S-1}(1) exactly: the value the segment after the last would start
+        with (for four-point windows the constant term of one more window).
+        A closed curve ends exactly on its first sample."""
+        total = self.segment_count
+        if self.closed:
+            coeffs, _ = self.coefficients(0, 1)
+            return horner(coeffs, np.zeros((1, 1)))[0]
+        if self.width == 2:
+            return self.padding.rows(self.points, total, total + 1)[0]
+        rows = self.padding.rows(self.points, total, total + 3)
+        tail = np.concatenate([rows, rows[-1:]])  # the fourth point has weight 0
+        coeffs, _ = self.segments(tail, None)
+        return coeffs[0, 3]
+
+    def build(self) -> PiecewiseCubic:
+        """All segments at once: the same arithmetic as any chunk of them."""
+        return self.piece(0, self.segment_count)
+
+    def sample_chunk(self, first: int, stop: int, samples_per_segment: int) -> np.ndarray:
+        return self.piece(first, stop).sample_uniform(samples_per_segment)

@@ -1,0 +1,97 @@
+"""Small numerical building blocks with a fixed operation order.
+
+Everything that reaches an output digit is computed with correctly rounded
+operations in an order that does not depend on the CPU or the numpy version
+(docs/reference.md section 6: the same bytes on every machine).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from spline_cli.common.errors import DataError
+
+
+def norms(vectors: np.ndarray) -> np.ndarray:
+    """Euclidean norms over the last axis, without overflow or underflow:
+    where the plain sum of squares leaves the safe range, it is redone with
+    each vector scaled by its largest component."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        result = np.sqrt(np.einsum("...i,...i->...", vectors, vectors))
+    unsafe = ~((result > 1e-150) & (result < 1e150))
+    if unsafe.any():
+        rows = vectors[unsafe]
+        scale = np.max(np.abs(rows), axis=-1) if rows.shape[-1] else np.zeros(rows.shape[:-1])
+        safe = np.where((scale == 0.0) | ~np.isfinite(scale), 1.0, scale)
+        with np.errstate(over="ignore", invalid="ignore"):
+            result[unsafe] = scale * np.sqrt(np.sum((rows / safe[..., None]) ** 2, axis=-1))
+    return result
+
+
+def sequential_sum(terms: np.ndarray) -> np.ndarray:
+    """Sum over axis 1 strictly in order (np.add.accumulate is sequential by
+    definition), so that no numpy version or CPU's SIMD reduction can change
+    the last digit."""
+    return np.add.accumulate(terms, axis=1)[:, -1]
+
+
+def curvature_from(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """Curvature from P' and P'' (rows, dims): signed in 2-D (positive where
+    the curve turns left), its magnitude in more dimensions, 0 where P' = 0.
+
+    kappa = |P' x P''| / |P'|^3 does not change when P' is divided by a and
+    P'' by b, up to the factor b / a^2: each is scaled by its largest
+    component first, so that no power overflows or underflows.
+    """
+    with np.errstate(all="ignore"):
+        a = np.max(np.abs(first), axis=1)
+        b = np.max(np.abs(second), axis=1)
+        e = first / np.where(a == 0.0, 1.0, a)[:, None]
+        f = second / np.where(b == 0.0, 1.0, b)[:, None]
+        dims = first.shape[1]
+        if dims == 2:
+            cross = e[:, 0] * f[:, 1] - e[:, 1] * f[:, 0]
+        elif dims == 3:
+            cross = norms(np.cross(e, f))
+        else:  # |e x f| by Lagrange's identity
+            ee, ff, ef = np.sum(e * e, axis=1), np.sum(f * f, axis=1), np.sum(e * f, axis=1)
+            cross = np.sqrt(np.maximum(ee * ff - ef * ef, 0.0))
+        length = norms(e)
+        kappa = (b / np.where(a == 0.0, 1.0, a)) / np.where(a == 0.0, 1.0, a) * cross / length**3
+    return np.where(a == 0.0, 0.0, kappa)
+
+
+def overflow() -> DataError:
+    """The error for a curve whose values cannot be represented."""
+    return DataError("the curve leaves the range of double precision numbers (values too large)")
+
+
+def check_finite(values: np.ndarray) -> None:
+    """A value that cannot be represented is a data error, never inf in the output."""
+    if not np.isfinite(values).all():
+        raise overflow()
+
+
+class RunningSum:
+    """An exact running sum of floats (Shewchuk's partials, as math.fsum)."""
+
+    def __init__(self) -> None:
+        self.partials: list[float] = []
+
+    def add(self, value: float) -> None:
+        kept = []
+        for partial in self.partials:
+            if abs(value) < abs(partial):
+                value, partial = partial, value
+            high = value + partial
+            low = partial - (high - value)
+            if low:
+                kept.append(low)
+            value = high
+        kept.append(value)
+        self.partials = kept
+
+    def value(self) -> float:
+        return math.fsum(self.partials)

@@ -1,0 +1,87 @@
+"""Reading an input: the entry points of the read layer.
+
+``read_curves`` reads a path (or ``-`` for standard input) into its
+ControlCurves, ``parse_bytes`` does the same for bytes already in memory.
+The format comes from the caller, else from spline_cli.read.sources'
+sniffer; CSV-like tables are read in blocks (flat memory for any size),
+JSON, SVG and GeoJSON as whole documents of at most 1 GiB.  Every problem is
+a DataError naming the input, and the line and column (tables, XML) or the
+JSON path where it can.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from spline_cli.common.errors import DataError
+from spline_cli.model.control import ControlCurve
+from spline_cli.read import jsonin, shapes
+from spline_cli.read.sources import Warn, detect_format, no_warning, opened
+from spline_cli.read.table import FIRST_BLOCK_BYTES, blocks_of, iter_blocks, parse_csv_blocks
+
+#: The formats read as one whole document rather than in blocks.
+DOCUMENT_FORMATS = ("json", "svg", "geojson")
+
+
+def read_curves(
+    path: str, fmt: str | None = None, hermite: bool = False, warn: Warn = no_warning
+) -> list[ControlCurve]:
+    """Read one input (a path or ``-``) into its curves.  CSV is read in
+    blocks, so that input of any size needs flat memory."""
+    with opened(path) as source:
+        first = source.read(FIRST_BLOCK_BYTES)
+        fmt = fmt or detect_format(None if path == "-" else path, first)
+        if fmt in DOCUMENT_FORMATS:
+            limit = jsonin.MAX_JSON_BYTES if fmt == "json" else shapes.MAX_SHAPE_BYTES
+            return parse_bytes(source.read_document(first, limit), source.name, fmt, hermite, warn)
+        try:
+            curves = parse_csv_blocks(iter_blocks(source, first), hermite)
+        except DataError as error:
+            raise error.located(source.name) from None
+        return _marked(curves, source.name)
+
+
+def parse_bytes(
+    data: bytes,
+    name: str,
+    fmt: str | None = None,
+    hermite: bool = False,
+    warn: Warn = no_warning,
+    path_for_format: str | None = None,
+) -> list[ControlCurve]:
+    """The curves of an input already in memory; ``name`` is shown in
+    messages, the format is ``fmt``, else told from ``path_for_format``'s
+    extension or sniffed from the data."""
+    fmt = fmt or detect_format(path_for_format, data)
+    try:
+        if fmt == "json":
+            curves = parse_json(data, warn)
+        elif fmt in ("svg", "geojson"):
+            curves = shapes.parse_shapes(data, fmt, warn)
+        else:
+            curves = parse_csv_blocks(blocks_of(data), hermite)
+    except DataError as error:
+        raise error.located(name) from None
+    return _marked(curves, name)
+
+
+def parse_json(data: bytes | str, warn: Warn = no_warning) -> list[ControlCurve]:
+    """The curves of a JSON document in one of the three shapes of
+    docs/reference.md section 5, or of a GeoJSON object: an object with
+    neither "points" nor "curves" whose "type" is GeoJSON's."""
+    document = jsonin.load_json(data)
+    if _is_geojson(document):
+        return shapes.geojson_curves(document, warn)
+    return jsonin.json_curves(document, warn)
+
+
+def _is_geojson(document: Any) -> bool:
+    return (isinstance(document, dict) and "points" not in document and "curves" not in document
+            and document.get("type") in shapes.GEOJSON_TYPES)
+
+
+def _marked(curves: list[ControlCurve], name: str) -> list[ControlCurve]:
+    """The curves, each marked as read from ``name``."""
+    for curve in curves:
+        curve.source = name
+    return curves

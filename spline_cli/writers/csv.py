@@ -1,0 +1,61 @@
+"""CSV output (docs/reference.md sections 6 and 11): a header row, then one
+row per sample.
+
+The columns are the coordinates, with a leading ``curve`` column when there
+are several curves, or with --fields exactly the chosen fields (``curve``
+first when chosen).
+"""
+
+from __future__ import annotations
+
+from typing import BinaryIO
+
+import numpy as np
+
+from spline_cli.common.fields import INTEGER_FIELDS, value_fields
+from spline_cli.common.names import coordinate_names
+from spline_cli.writers.numbers import format_rows
+from spline_cli.writers.sampled import SampledCurve, csv_field
+
+
+def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | None = None,
+              fields: tuple[str, ...] | None = None) -> None:
+    """The curves' samples as CSV: their coordinates (fields None), or the
+    value fields --fields chose, in that order."""
+    if fields is None:
+        labelled = len(curves) > 1
+        columns = tuple(coordinate_names(curves[0].dims))
+        header = (("curve",) if labelled else ()) + columns
+    else:
+        labelled = fields[0] == "curve"
+        columns, header = value_fields(fields), fields
+    stream.write((",".join(header) + "\n").encode())
+    for curve in curves:
+        prefix = (csv_field(curve.label) + ",").encode() if labelled else b""
+        for block in curve.chunks():
+            stream.write(format_columns(block, columns, precision, prefix))
+
+
+def format_columns(values: np.ndarray, columns: tuple[str, ...], precision: int | None,
+                   prefix: bytes = b"") -> bytes:
+    """Rows of values (rows, len(columns)) as CSV lines, each after prefix
+    (``label,`` or nothing); the integer fields without ".0".  An empty
+    block gives no text."""
+    if values.shape[0] == 0:
+        return b""
+    if not columns:  # --fields curve: the label alone
+        return (prefix[:-1] + b"\n") * values.shape[0]
+    integer = [position for position, name in enumerate(columns) if name in INTEGER_FIELDS]
+    if not integer:
+        return format_rows(values, precision, prefix=prefix)
+    text = format_rows(values, precision)
+    codes = np.frombuffer(text, dtype=np.uint8)
+    ends = np.flatnonzero((codes == 44) | (codes == 10)).reshape(-1, values.shape[1])  # "," and "\n"
+    cut = ends[:, integer].ravel()
+    if np.all(codes[cut - 2] == 46) and np.all(codes[cut - 1] == 48):  # ".0"
+        keep = np.ones(codes.shape[0], dtype=bool)
+        keep[cut - 2] = keep[cut - 1] = False
+        text = codes[keep].tobytes()
+    if prefix:
+        text = prefix + text[:-1].replace(b"\n", b"\n" + prefix) + b"\n"
+    return text

@@ -1,0 +1,82 @@
+"""What every writer shares: the record of one sampled curve, the SVG
+options, and the quoting of curve ids in CSV and JSON.
+
+Writers take a binary stream and a list of SampledCurve; they know nothing
+about which spline made the samples.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class SampledCurve:
+    """What a writer needs of one curve.
+
+    label: the id written in the ``curve`` column / JSON ``id`` / SVG title;
+    chunks: called with no arguments, gives a fresh iterator over the samples
+    in consecutive blocks of shape (rows, columns) — a curve of any length is
+    written in flat memory, and SVG can pass over it twice (view, then points);
+    the columns are the coordinates, or with --fields the value fields
+    (common.fields.value_fields); a block may be empty.
+    control: (n, dims) control points (for overlays); closed: whether the
+    control polygon is a loop; count: the number of samples chunks() gives,
+    where known (for progress reports only); plan: the curve plan
+    (curves.plan) the samples came from, for exact Bézier paths and overlays
+    (None: the writer has only the samples); samples_per_segment: N of the
+    S*N+1 rule, where the samples follow it (the curvature comb's density).
+    """
+
+    label: Any
+    chunks: Callable[[], Iterable[np.ndarray]]
+    control: Any
+    dims: int
+    closed: bool = False
+    count: int | None = None
+    plan: Any = None
+    samples_per_segment: int | None = None
+
+    @property
+    def points(self) -> np.ndarray:
+        """All samples in one array (for small curves and tests)."""
+        return np.concatenate(list(self.chunks()))
+
+
+@dataclass
+class SvgOptions:
+    """How write_svg draws (the SVG options of ``convert``)."""
+
+    y_up: bool = False
+    show: tuple[str, ...] = ()
+    precision: int | None = None
+    pixels: int = 800
+    #: "polyline" (the samples) or "path" (exact cubic Bézier segments from the plan)
+    style: str = "polyline"
+    #: one stroke colour for every curve (default: svg.PALETTE in turn); canonical colors.parse_color text
+    stroke: str | None = None
+    #: curve stroke width in user units (default: the drawing's extent / 300)
+    stroke_width: float | None = None
+    #: pixel size: both fit the drawing into width x height, one keeps the aspect ratio
+    width: int | None = None
+    height: int | None = None
+    background: str | None = None
+
+
+def csv_field(value: Any) -> str:
+    """A curve id as one CSV field: quoted when it holds a comma, a quote,
+    a line break or surrounding spaces."""
+    text = str(value)
+    if any(character in text for character in ',"\n\r') or text != text.strip():
+        return '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def json_scalar(value: Any) -> bytes:
+    """A curve id (a string or a number) as JSON text, UTF-8."""
+    return json.dumps(value, ensure_ascii=False).encode()

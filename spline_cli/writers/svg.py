@@ -1,0 +1,496 @@
+"""SVG output (docs/reference.md sections 6 and 13): a standalone SVG 1.1
+document, one <polyline> (or exact Bézier <path>) per curve, with optional
+overlays.
+
+The point lists are formatted once into a spool while the view is measured
+from the same numbers; svgwrite then builds the document around
+placeholders, and the point lists are copied into them as it is written,
+never held in svgwrite's element tree.  write_svg goes through these steps:
+
+    _format_points   every point list into the spool, the view's bounds taken
+    _fit_view        the view box, its pixel size and the unit of line widths
+    _skeleton        the document, its background and the --y-up transform
+    _add_comb, _add_curves, _add_control_polygon, _add_control_points,
+    _add_joints, _add_tangents
+                     the layers, bottom to top
+    _write_document  the document with the point lists in its placeholders
+"""
+
+from __future__ import annotations
+
+import functools
+import io
+import re
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Any, BinaryIO
+
+import numpy as np
+
+from spline_cli.common.errors import DataError
+from spline_cli.writers import overlays
+from spline_cli.writers.numbers import format_number, format_rows, prepare
+from spline_cli.writers.sampled import SampledCurve, SvgOptions
+
+#: Distinct stroke colours, one per curve in turn.
+PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
+#: Characters that XML 1.0 cannot carry, even escaped (they become U+FFFD in an SVG title).
+NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
+def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions | None = None) -> None:
+    """A standalone SVG 1.1 document, one <polyline> per curve carrying the
+    curve's own coordinates (or with style "path" a <path> of its exact
+    Bézier segments); the view is fitted only through viewBox (and --y-up
+    through a transform).  3-D curves are drawn as their x, y projection.
+    """
+    options = options or SvgOptions()
+    text = _PointText(options.precision)
+    points = _format_points(text, curves, options)
+    view = _fit_view(text.bounds(), options)
+    drawing, root = _skeleton(view, options)
+    slots = _Placeholders(curves)
+    if points.combs:  # under the curves
+        _add_comb(drawing, root, points.combs, slots, view)
+    _add_curves(drawing, root, curves, points.curves, slots, view, options)
+    if "control" in options.show:
+        _add_control_polygon(drawing, root, curves, points.controls, slots, view)
+    if "points" in options.show:
+        _add_control_points(drawing, root, curves, view, options.precision)
+    if "joints" in options.show:
+        _add_joints(drawing, root, curves, view, options.precision)
+    if "tangents" in options.show:
+        _add_tangents(drawing, root, curves, view, options.precision)
+    _write_document(stream, drawing, slots, text)
+
+
+# ---------------------------------------------------------------- point lists
+
+
+class _PointText:
+    """The point lists of an SVG, formatted once ("x,y" a line) into a spool
+    (memory while small, then a temporary file) while their bounds are taken
+    from the same numbers; the document is written around them afterwards,
+    since its viewBox comes first."""
+
+    def __init__(self, precision: int | None) -> None:
+        import tempfile
+
+        self.precision = precision
+        self.spool = tempfile.SpooledTemporaryFile(max_size=1 << 23)
+        self.spans: list[tuple[int, int]] = []
+        self.lows: list[np.ndarray] = []
+        self.highs: list[np.ndarray] = []
+
+    def add(self, blocks: Iterable[np.ndarray], bounded: bool = True) -> int:
+        """Format one point list; returns its index."""
+        start = self.spool.tell()
+        for block in blocks:
+            xy = prepare(block[:, :2], self.precision)
+            if bounded:
+                self._bound(xy)
+            self.spool.write(format_rows(xy, None, row_end=b"\n"))
+        end = self.spool.tell()
+        self.spans.append((start, max(start, end - 1)))  # without the last newline
+        return len(self.spans) - 1
+
+    def _bound(self, xy: np.ndarray) -> None:
+        if xy.shape[0]:
+            # per column: numpy reduces a long strided column far faster
+            # than an (n, 2) array along axis 0
+            self.lows.append(np.array([xy[:, 0].min(), xy[:, 1].min()]))
+            self.highs.append(np.array([xy[:, 0].max(), xy[:, 1].max()]))
+
+    def measure(self, blocks: Iterable[np.ndarray]) -> None:
+        """Take the bounds of points drawn in another form (a Bézier path's
+        samples, arrow tips) without writing them."""
+        for block in blocks:
+            self._bound(prepare(block[:, :2], self.precision))
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """x0, y0, x1, y1 of what is drawn: the coordinates as written."""
+        low, high = np.min(self.lows, axis=0), np.max(self.highs, axis=0)
+        return float(low[0]), float(low[1]), float(high[0]), float(high[1])
+
+    def copy(self, index: int, stream: BinaryIO) -> None:
+        """Point list ``index`` onto the stream."""
+        start, end = self.spans[index]
+        if self._copy_in_kernel(start, end, stream):
+            return
+        self.spool.seek(start)
+        remaining = end - start
+        while remaining > 0:
+            data = self.spool.read(min(remaining, 1 << 22))
+            stream.write(data)
+            remaining -= len(data)
+
+    def _copy_in_kernel(self, start: int, end: int, stream: BinaryIO) -> bool:
+        """Large spools are files: let the kernel copy them (os.sendfile)."""
+        import os
+
+        if end - start < 1 << 24 or not getattr(self.spool, "_rolled", False) or not hasattr(os, "sendfile"):
+            return False
+        try:
+            target = stream.fileno()
+        except (AttributeError, OSError, ValueError):
+            return False
+        self.spool.flush()
+        stream.flush()
+        source = self.spool.fileno()
+        offset = start
+        try:
+            while offset < end:
+                sent = os.sendfile(target, source, offset, end - offset)
+                if sent == 0:
+                    raise OSError("sendfile copied nothing")
+                offset += sent
+        except OSError:
+            if offset != start:
+                raise
+            return False
+        return True
+
+
+@dataclass
+class _FormattedPoints:
+    """Indices of the point lists in the spool: per curve one list, or
+    (start, Bézier control points) of a path; per curve its control points
+    (with any overlay shown); per drawn curve its comb (teeth, tips)."""
+
+    curves: list[int | tuple[int, int]] = field(default_factory=list)
+    controls: list[int] = field(default_factory=list)
+    combs: list[tuple[int, int]] = field(default_factory=list)
+
+
+def _format_points(text: _PointText, curves: list[SampledCurve], options: SvgOptions) -> _FormattedPoints:
+    """Every point list the drawing holds, into the spool; the bounds cover
+    all that is drawn (the curves, the control points with an overlay, the
+    tangents' arrow tips)."""
+    points = _FormattedPoints()
+    for curve in curves:
+        if options.style == "path" and overlays.has_pieces(curve.plan):
+            text.measure(curve.chunks())  # the same view as the polyline's, not the control points' hull
+            start = text.add(iter((overlays.bezier_start(curve.plan),)), bounded=False)
+            points.curves.append((start, text.add(overlays.bezier_blocks(curve.plan), bounded=False)))
+        else:  # the polynomial type is no piecewise cubic: its samples, as a polyline
+            points.curves.append(text.add(curve.chunks()))
+    if options.show:  # the control points are drawn, so the view must hold them
+        points.controls = [text.add(_rows_of(curve.control)) for curve in curves]
+    if "tangents" in options.show:  # and the arrow tips
+        for curve in curves:
+            if curve.plan is not None:
+                text.measure(position + tangent for position, tangent in overlays.joints(curve.plan))
+    if "curvature" in options.show:
+        points.combs = _format_combs(text, curves)
+    return points
+
+
+def _rows_of(points: Any, rows: int = 1 << 16) -> Iterator[np.ndarray]:
+    """An array or PointStore in blocks of rows."""
+    for start in range(0, len(points), rows):
+        yield np.asarray(points[start : start + rows], dtype=float)
+
+
+def _format_combs(text: _PointText, curves: list[SampledCurve]) -> list[tuple[int, int]]:
+    """Format every curve's curvature comb (teeth, tips) into the spool; one
+    scale for the whole drawing, so that the combs compare."""
+    x0, y0, x1, y1 = text.bounds()
+    extent = max(x1 - x0, y1 - y0)
+    drawn = [curve for curve in curves if curve.plan is not None]
+    density = {id(curve): curve.samples_per_segment or 16 for curve in drawn}
+    largest = max((overlays.largest_curvature(curve.plan, density[id(curve)]) for curve in drawn), default=0.0)
+    scale = overlays.comb_scale(largest, extent if np.isfinite(extent) else 0.0)
+    comb = []
+    for curve in drawn:
+        teeth = text.add(block for block, _ in overlays.comb_blocks(curve.plan, density[id(curve)], scale))
+        tips = text.add(block for _, block in overlays.comb_blocks(curve.plan, density[id(curve)], scale))
+        comb.append((teeth, tips))
+    return comb
+
+
+# ---------------------------------------------------------------- view
+
+
+@dataclass
+class _View:
+    """box: the viewBox (x, y, width, height); flip: y0 + y1, the --y-up
+    transform's offset; stroke: the unit of line widths (the extent / 300);
+    width, height: the size in pixels."""
+
+    box: tuple[float, float, float, float]
+    flip: float
+    stroke: float
+    width: int
+    height: int
+
+
+def _fit_view(bounds: tuple[float, float, float, float], options: SvgOptions) -> _View:
+    """The view box around what is drawn, with a margin of 5 % of its extent.
+
+    --precision rounds the coordinates only: the view, line widths and radii
+    keep full precision (a stroke of 0.0067 must not become 0.0).
+    """
+    x0, y0, x1, y1 = bounds
+    extent = max(x1 - x0, y1 - y0)
+    if not np.isfinite(extent) or extent <= 0.0:
+        extent = max(1.0, abs(x0), abs(y0)) if extent == 0.0 else 1.0
+    margin = extent * 0.05
+    box = (x0 - margin, y0 - margin, (x1 - x0) + 2 * margin, (y1 - y0) + 2 * margin)
+    if options.width is not None and options.height is not None:
+        box = _widen_to_aspect(box, options.width / options.height)
+    if not np.isfinite([*box, y0 + y1 if options.y_up else 0.0]).all():
+        # never "inf" or "null" in a viewBox or transform
+        raise DataError("the drawing is too large for SVG: its view box leaves the range of double precision"
+                        " numbers (use --to csv or --to json)")
+    width, height = _pixel_size(box, options)
+    return _View(box, y0 + y1, extent / 300.0, width, height)
+
+
+def _pixel_size(view: tuple[float, ...], options: SvgOptions) -> tuple[int, int]:
+    """The SVG's width and height in pixels: --width and --height as given
+    (the view has been widened to their aspect ratio), one of them with the
+    other from the view's aspect ratio, or the longest side options.pixels."""
+    if options.width is not None and options.height is not None:
+        return options.width, options.height
+    if options.width is not None:
+        return options.width, max(1, round(options.width * (view[3] / view[2])))
+    if options.height is not None:
+        return max(1, round(options.height * (view[2] / view[3]))), options.height
+    largest = max(view[2], view[3])
+    # 800 * 1e306 would overflow: the ratio first
+    return max(1, round(options.pixels * (view[2] / largest))), max(1, round(options.pixels * (view[3] / largest)))
+
+
+def _widen_to_aspect(view: tuple[float, ...], aspect: float) -> tuple[float, ...]:
+    """The view box widened about its centre to width / height = aspect, so
+    that a drawing of a given pixel size fills it (and --background covers it)."""
+    x, y, width, height = view
+    if width / height < aspect:
+        wider = height * aspect
+        return (x - (wider - width) / 2, y, wider, height)
+    taller = width / aspect
+    return (x, y - (taller - height) / 2, width, taller)
+
+
+# ---------------------------------------------------------------- document
+
+
+def _no_network(*args: Any, **kwargs: Any) -> None:
+    raise OSError("spline-cli does not fetch anything from the network")
+
+
+def _validation_only(*args: Any, **kwargs: Any) -> bool:
+    raise RuntimeError("svgwrite's debug validation is not used by spline-cli")
+
+
+def import_svgwrite():
+    """Import svgwrite without the parts of its start-up spline-cli never uses.
+
+    svgwrite imports urllib.request (and http, email, ...) only to embed web
+    fonts, and compiles the regular expressions of svgwrite.data.svgparser
+    only for its debug-mode validation; together they are most of its
+    import time.  Stand-ins are seen while svgwrite is imported: their
+    functions refuse, which also guarantees that writing SVG cannot touch the
+    network.  Drawings are made with ``debug=False``, so svgwrite never calls
+    the validators.
+    """
+    import sys
+    import types
+
+    if "svgwrite" in sys.modules:
+        return sys.modules["svgwrite"]
+    network = types.ModuleType("urllib.request")
+    network.urlopen = _no_network
+    parser = types.ModuleType("svgwrite.data.svgparser")
+    for name in ("is_valid_transferlist", "is_valid_pathdata", "is_valid_animation_timing"):
+        setattr(parser, name, _validation_only)
+    stand_ins = {"urllib.request": network, "svgwrite.data.svgparser": parser}
+    stand_ins = {name: module for name, module in stand_ins.items() if name not in sys.modules}
+    sys.modules.update(stand_ins)
+    try:
+        import svgwrite
+    finally:
+        for name, module in stand_ins.items():
+            if sys.modules.get(name) is module:
+                del sys.modules[name]
+    return svgwrite
+
+
+@functools.cache
+def _streamed_elements() -> tuple[type, type]:
+    """svgwrite's Polyline and Path with their point data filled in while
+    the document is written (the classes need svgwrite, imported late)."""
+    import_svgwrite()
+    from svgwrite.base import BaseElement
+    from svgwrite.path import Path
+    from svgwrite.shapes import Polyline
+
+    class StreamedPolyline(Polyline):
+        """A polyline whose points attribute is a placeholder."""
+
+        def __init__(self, token: str, **extra: Any) -> None:
+            super().__init__(points=[], **extra)
+            self.token = token
+
+        def get_xml(self):
+            self.attribs["points"] = self.token
+            return BaseElement.get_xml(self)
+
+    class StreamedPath(Path):
+        """A path whose d attribute holds placeholders."""
+
+        def __init__(self, data: str, **extra: Any) -> None:
+            super().__init__(debug=False, **extra)  # svgwrite's path data checker is not loaded
+            self.data = data
+
+        def get_xml(self):
+            self.attribs["d"] = self.data
+            return BaseElement.get_xml(self)
+
+    return StreamedPolyline, StreamedPath
+
+
+class _Placeholders:
+    """The tokens in the document where point lists of the spool go, in
+    document order; the marker around them occurs in no curve's title."""
+
+    def __init__(self, curves: list[SampledCurve]) -> None:
+        marker = "@@"
+        while any(marker in str(curve.label) for curve in curves):
+            marker += "@"
+        self.marker = marker
+        self.lists: dict[str, int] = {}  # token -> point list in the spool
+
+    def token(self, name: str, index: int) -> str:
+        """The placeholder of point list ``index``, written next in the document."""
+        token = f"{self.marker}{name}{self.marker}"
+        self.lists[token] = index
+        return token
+
+
+def _skeleton(view: _View, options: SvgOptions) -> tuple[Any, Any]:
+    """(the drawing, the group the layers go into): the document with its
+    size and viewBox, the background, and the --y-up flip."""
+    svgwrite = import_svgwrite()
+    fmt = format_number
+    drawing = svgwrite.Drawing(size=(f"{view.width}px", f"{view.height}px"), profile="full", debug=False)
+    drawing.attribs["viewBox"] = " ".join(fmt(value) for value in view.box)
+    if options.background is not None:  # a colors.parse_color spelling: safe in an attribute
+        x, y, width, height = view.box
+        drawing.add(drawing.rect(insert=(fmt(x), fmt(y)), size=(fmt(width), fmt(height)),
+                                 class_="background", fill=options.background))
+    root = drawing
+    if options.y_up:
+        root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(view.flip)})")
+        drawing.add(root)
+    return drawing, root
+
+
+def _write_document(stream: BinaryIO, drawing: Any, slots: _Placeholders, text: _PointText) -> None:
+    """The document, each placeholder replaced by its point list."""
+    buffer = io.StringIO()
+    drawing.write(buffer, pretty=True, indent=1)
+    document = buffer.getvalue()
+    position = 0
+    for token, index in slots.lists.items():
+        at = document.index(token, position)
+        stream.write(document[position:at].encode())
+        text.copy(index, stream)
+        position = at + len(token)
+    stream.write(document[position:].encode())
+    if not document.endswith("\n"):
+        stream.write(b"\n")
+
+
+# ---------------------------------------------------------------- layers
+
+
+def _add_comb(drawing: Any, root: Any, combs: list[tuple[int, int]], slots: _Placeholders, view: _View) -> None:
+    """The curvature combs: thin grey teeth, then the purple line of their tips."""
+    polyline, _ = _streamed_elements()
+    group = root.add(drawing.g(class_="curvature", fill="none", stroke_linejoin="round"))
+    for index, (teeth, tips) in enumerate(combs):
+        for name, points, width_factor in (("teeth", teeth, 0.25), ("tips", tips, 0.5)):
+            group.add(polyline(slots.token(f"comb-{name}-{index}", points), class_=f"comb-{name}",
+                               stroke="#b0b0b0" if name == "teeth" else "#7a52a3",
+                               stroke_width=format_number(view.stroke * width_factor)))
+
+
+def _add_curves(drawing: Any, root: Any, curves: list[SampledCurve], points: list[int | tuple[int, int]],
+                slots: _Placeholders, view: _View, options: SvgOptions) -> None:
+    """One element per curve, titled with its label: a polyline of its
+    samples, or a path of its Bézier segments."""
+    polyline, path = _streamed_elements()
+    width = format_number(options.stroke_width if options.stroke_width is not None else view.stroke)
+    layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
+    for index, (curve, where) in enumerate(zip(curves, points, strict=True)):
+        colour = options.stroke or PALETTE[index % len(PALETTE)]
+        if isinstance(where, tuple):
+            start, bezier = where
+            data = f"M{slots.token(f'start-{index}', start)} C{slots.token(f'bezier-{index}', bezier)}"
+            element = path(data, class_="curve", stroke=colour, stroke_width=width)
+        else:
+            element = polyline(slots.token(f"points-{index}", where), class_="curve", stroke=colour,
+                               stroke_width=width)
+        element.set_desc(title=NOT_XML.sub("\ufffd", str(curve.label)))
+        layer.add(element)
+
+
+def _add_control_polygon(drawing: Any, root: Any, curves: list[SampledCurve], controls: list[int],
+                         slots: _Placeholders, view: _View) -> None:
+    """The control polygon of every curve, dashed (a closed curve's is a <polygon>)."""
+    polyline, _ = _streamed_elements()
+    fmt, stroke = format_number, view.stroke
+    group = root.add(drawing.g(class_="control-polygon", fill="none", stroke="#888888", stroke_width=fmt(stroke / 2),
+                               stroke_dasharray=f"{fmt(stroke * 4)} {fmt(stroke * 2)}"))
+    for index, curve in enumerate(curves):
+        element = polyline(slots.token(f"control-{index}", controls[index]))
+        if curve.closed:
+            element.elementname = "polygon"
+        group.add(element)
+
+
+def _add_control_points(drawing: Any, root: Any, curves: list[SampledCurve], view: _View,
+                        precision: int | None) -> None:
+    """A dot on every control point."""
+    group = root.add(drawing.g(class_="control-points", fill="#444444"))
+    radius = format_number(view.stroke * 2)
+    for curve in curves:
+        for x, y in np.asarray(curve.control)[:, :2]:
+            center = (format_number(x, precision), format_number(y, precision))
+            group.add(drawing.circle(center=center, r=radius))
+
+
+def _add_joints(drawing: Any, root: Any, curves: list[SampledCurve], view: _View, precision: int | None) -> None:
+    """A small square at every joint (segment boundary) of every curve."""
+    stroke = view.stroke
+    group = root.add(drawing.g(class_="joints", fill="none", stroke="#333333", stroke_width=format_number(stroke / 2)))
+    half = stroke * 2.5
+    size = (format_number(2 * half), format_number(2 * half))
+    for curve in curves:
+        if curve.plan is None:
+            continue
+        for positions, _ in overlays.joints(curve.plan):
+            for x, y in prepare(positions[:, :2], precision):
+                group.add(drawing.rect(insert=(format_number(x - half), format_number(y - half)), size=size))
+
+
+def _add_tangents(drawing: Any, root: Any, curves: list[SampledCurve], view: _View, precision: int | None) -> None:
+    """An arrow from every joint along its tangent (overlays.joints), with an
+    arrowhead marker."""
+    stroke = view.stroke
+    arrow = drawing.marker(id_="tangent-arrow", insert=(9, 5), size=(8, 8), orient="auto",
+                           viewBox="0 0 10 10", markerUnits="strokeWidth")
+    arrow.add(drawing.path(d="M0,0 L10,5 L0,10 z", fill="#e07000"))
+    drawing.defs.add(arrow)
+    group = root.add(drawing.g(class_="tangents", fill="none", stroke="#e07000",
+                               stroke_width=format_number(stroke / 2)))
+    for curve in curves:
+        if curve.plan is None:
+            continue
+        for positions, tangents in overlays.joints(curve.plan):
+            starts = prepare(positions[:, :2], precision)
+            ends = prepare(positions[:, :2] + tangents[:, :2], precision)
+            for (x, y), (ex, ey) in zip(starts, ends, strict=True):
+                group.add(drawing.line(start=(format_number(x), format_number(y)),
+                                       end=(format_number(ex), format_number(ey)), marker_end=arrow.get_funciri()))
