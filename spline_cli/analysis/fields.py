@@ -34,17 +34,18 @@ exactly info's arc length (beyond, it agrees to about 1e-13).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Iterator
 
 import numpy as np
 
 from spline_cli.common.fields import coordinate_index, value_fields
-from spline_cli.model.numerics import RunningSum, check_finite, curvature_from, norms
+from spline_cli.model.curve import ARC_BLOCK
+from spline_cli.model.lengths import LengthTable
+from spline_cli.model.numerics import check_finite, curvature_from, norms
 
-#: Segments whose lengths are measured together (see the module docstring).
-LENGTH_BLOCK = 4096
-#: Samples whose partial lengths (from u = 0 of their segment) are measured together.
-PARTIAL_GROUP = 1 << 14
+#: Segments whose lengths are measured together: the model's arc-length blocks.
+LENGTH_BLOCK = ARC_BLOCK
 
 
 # ---------------------------------------------------------------- arc length
@@ -53,49 +54,34 @@ PARTIAL_GROUP = 1 << 14
 class ArcLengths:
     """s at samples taken in order, segment by segment (see the module docstring).
 
-    samples_per_segment: N of the S*N+1 rule (the partial lengths at
-    u = j/N are then measured per block of segments), or None for samples
-    at any u (``at``: measured in groups of PARTIAL_GROUP samples).
+    samples_per_segment: N of the S*N+1 rule (``uniform``), or None for
+    samples at any u (``at``).  One block of LENGTH_BLOCK segments is held
+    at a time.
     """
 
     def __init__(self, curve_plan, samples_per_segment: int | None) -> None:
         self.plan = curve_plan
         self.n = samples_per_segment
-        self.total = RunningSum()
-        self.blocks: dict[int, tuple[np.ndarray, np.ndarray | None]] = {}
-        self.curve = None  # the whole curve, for samples at any u
+        self.start = 0.0  # s at the start of the next block
+        self.lengths: list[np.ndarray] = []  # every segment's length so far (8 bytes a segment)
+        self.blocks: dict[int, tuple[np.ndarray, LengthTable]] = {}
 
-    def _whole(self):
-        if self.curve is None:
-            with np.errstate(all="ignore"):
-                self.curve = self.plan.build()
-        return self.curve
-
-    def _block(self, index: int) -> tuple[np.ndarray, np.ndarray | None]:
-        """(starts (count + 1,), partial lengths (count, N - 1) or None) of block ``index``."""
+    def _block(self, index: int) -> tuple[np.ndarray, LengthTable]:
+        """(s at the start of every segment of block ``index`` and after its
+        last (count + 1,), the block's length table)."""
         if index not in self.blocks:
             first = index * LENGTH_BLOCK
             stop = min(self.plan.segment_count, first + LENGTH_BLOCK)
             with np.errstate(all="ignore"):
-                curve = self.plan.piece(first, stop)
-                lengths = curve.arc_length().segments
-            starts = [self.total.value()]
-            for length in lengths.tolist():
-                self.total.add(length)
-                starts.append(self.total.value())
-            table = None
-            if self.n is not None and self.n > 1:
-                count, n = stop - first, self.n
-                local = np.repeat(np.arange(count), n - 1)
-                u = np.tile(np.arange(1, n) / n, count)
-                table = np.empty(local.shape[0])
-                for start in range(0, local.shape[0], PARTIAL_GROUP):  # bounded memory
-                    part = slice(start, start + PARTIAL_GROUP)
-                    with np.errstate(all="ignore"):
-                        table[part] = curve.partial_lengths(local[part], u[part])
-                table = table.reshape(count, n - 1)
-            # blocks are measured in order, each once (the running sum goes on)
-            self.blocks = {index: (np.array(starts), table)}
+                table = LengthTable(self.plan.piece(first, stop))
+            lengths = table.lengths
+            starts = self.start + np.concatenate([[0.0], np.cumsum(lengths)])
+            self.lengths.append(lengths)
+            if stop == self.plan.segment_count:  # the end: exactly the curve's arc length (as info)
+                starts[-1] = math.fsum(np.concatenate(self.lengths).tolist())
+            self.start = self.start + math.fsum(lengths.tolist())
+            # blocks are measured in order, each once
+            self.blocks = {index: (starts, table)}
         return self.blocks[index]
 
     def uniform(self, segment: np.ndarray, step: np.ndarray) -> np.ndarray:
@@ -107,26 +93,27 @@ class ArcLengths:
             starts, table = self._block(index)
             local, at = segment[rows] - index * LENGTH_BLOCK, step[rows]
             value = np.where(at == self.n, starts[local + 1], starts[local])
-            inside = (at > 0) & (at < self.n)
-            if inside.any():
-                value[inside] += table[local[inside], at[inside] - 1]
+            inside = np.flatnonzero((at > 0) & (at < self.n))
+            if inside.size:
+                with np.errstate(all="ignore"):
+                    value[inside] += table.partial(local[inside], at[inside] / self.n)
             s[rows] = value
         return s
 
     def at(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """s at any u of each segment (sorted), in groups of PARTIAL_GROUP samples."""
+        """s at any u of each segment (sorted)."""
         s = np.empty(segment.shape[0])
         block = segment // LENGTH_BLOCK
         for index in np.unique(block).tolist():
             rows = np.flatnonzero(block == index)
-            starts, _ = self._block(index)
-            local = segment[rows] - index * LENGTH_BLOCK
-            s[rows] = np.where(u[rows] >= 1.0, starts[local + 1], starts[local])
-        inside = np.flatnonzero((u > 0.0) & (u < 1.0))
-        for first in range(0, inside.size, PARTIAL_GROUP):
-            rows = inside[first : first + PARTIAL_GROUP]
-            with np.errstate(all="ignore"):
-                s[rows] += self._whole().partial_lengths(segment[rows], u[rows])
+            starts, table = self._block(index)
+            local, where = segment[rows] - index * LENGTH_BLOCK, u[rows]
+            value = np.where(where >= 1.0, starts[local + 1], starts[local])
+            inside = np.flatnonzero((where > 0.0) & (where < 1.0))
+            if inside.size:
+                with np.errstate(all="ignore"):
+                    value[inside] += table.partial(local[inside], where[inside])
+            s[rows] = value
         return s
 
 

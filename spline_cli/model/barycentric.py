@@ -60,6 +60,9 @@ class BarycentricPolynomial(Curve):
         return BarycentricPolynomial(self.points, self.weights, self.closed, self.first + first, stop - first,
                                      self._derivatives)
 
+    def segments(self, first: int, stop: int) -> BarycentricPolynomial:
+        return self.window(first, stop)
+
     def evaluate(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
         t = np.asarray(self.first + np.asarray(segment), dtype=float) + np.asarray(u, dtype=float)
         return self.evaluate_at(t, derivative)

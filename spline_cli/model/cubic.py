@@ -9,6 +9,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from spline_cli.model.curve import Curve
+from spline_cli.model.numerics import norms
+
+#: Segments of speed_grid evaluated at a time (temporaries of a few hundred kB).
+SPEED_COLUMNS = 4096
 
 
 @dataclass
@@ -68,8 +72,45 @@ class PiecewiseCubic(Curve):
             return np.asarray(self.intervals, dtype=float)
         return super().steps()
 
+    def segments(self, first: int, stop: int) -> PiecewiseCubic:
+        end = self.coeffs[stop, 3] if stop < self.segment_count else self.end_point
+        intervals = None if self.intervals is None else self.intervals[first:stop]
+        return PiecewiseCubic(self.coeffs[first:stop], self.breaks[first : stop + 1], end, False, intervals)
+
     def evaluate_grid(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
         return horner(self.coeffs[segment][:, None], u[..., None], derivative)
+
+    def speed_grid(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """|P_k'(u)| by Horner on each coordinate separately, squares added in
+        coordinate order: the same operations as norms(evaluate_grid(segment,
+        u, 1)), laid out (q, m) so that numpy's inner loops run over the
+        segments, SPEED_COLUMNS at a time so the temporaries stay in the cache."""
+        m, q = u.shape
+        speed = np.empty((q, m))
+        grid = np.ascontiguousarray(u.T)
+        for first in range(0, m, SPEED_COLUMNS):
+            columns = slice(first, first + SPEED_COLUMNS)
+            coeffs = self.coeffs[segment[columns]]  # (w, 4, D)
+            at, out = grid[:, columns], speed[:, columns]
+            for axis in range(coeffs.shape[2]):
+                a = 3.0 * coeffs[:, 0, axis]
+                b = 2.0 * coeffs[:, 1, axis]
+                velocity = a * at
+                velocity += b
+                velocity *= at
+                velocity += coeffs[:, 2, axis]
+                velocity *= velocity
+                if axis == 0:
+                    out[...] = velocity
+                else:
+                    out += velocity
+            np.sqrt(out, out=out)
+        speed = np.ascontiguousarray(speed.T)
+        unsafe = ~((speed > 1e-150) & (speed < 1e150))
+        if unsafe.any():  # redo those rows with the overflow-safe norm
+            rows = np.flatnonzero(unsafe.any(axis=1))
+            speed[rows] = norms(horner(self.coeffs[segment[rows]][:, None], u[rows][..., None], 1))
+        return speed
 
     def is_finite(self) -> bool:
         return bool(np.isfinite(self.coeffs).all())
@@ -89,13 +130,6 @@ class PiecewiseCubic(Curve):
         valid = np.isfinite(roots) & (roots > 0.0) & (roots < 1.0)
         segment = np.broadcast_to(np.arange(coeffs.shape[0])[:, None, None], roots.shape)
         return segment[valid], roots[valid]
-
-    def head(self, segment: np.ndarray, u: np.ndarray) -> PiecewiseCubic:
-        """P_k restricted to [0, u] is the cubic with coefficients a u^3, b u^2, c u, d."""
-        scale = u[:, None] ** np.arange(3, -1, -1)[None, :]
-        coeffs = self.coeffs[segment] * scale[:, :, None]
-        end = horner(coeffs[-1:], np.ones((1, 1)))[0]
-        return PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), end)
 
     def bezier_controls(self, next_start: np.ndarray | None = None) -> np.ndarray:
         """The cubic Bezier control points P1, P2, P3 of every segment: (segments, 3, dims).

@@ -11,7 +11,7 @@ knot interval (``steps``).  An implementation provides
     evaluate(segment, u, derivative)      P_k(u) or its u-derivatives,
 
 and may override the hooks ``evaluate_grid`` (values on a grid of u per
-segment), ``critical_points``, ``head`` and ``is_finite`` where it knows
+segment), ``speed_grid``, ``critical_points``, ``segments`` and ``is_finite`` where it knows
 better (the piecewise cubic does them in closed form).  Everything else -- the
 derivatives with respect to t, curvature, bounding box, arc length (whole,
 per segment, partial) and its inverse -- is defined here once, so a consumer
@@ -27,19 +27,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from spline_cli.model.lengths import RTOL, LengthTable
 from spline_cli.model.numerics import curvature_from, norms
 
-#: Relative accuracy the arc length is refined to.
-ARC_LENGTH_RTOL = 1e-13
-#: Gauss-Legendre points per subinterval, and limits of the refinement.
-GAUSS_POINTS = 16
-MAX_REFINEMENTS = 48
-MAX_INTERVALS = 1 << 21
-INTERVALS_PER_SEGMENT = 64
-#: Newton iterations (each safeguarded by bisection) of the inverse arc length.
-MAX_NEWTON = 60
-#: Targets of the inverse arc length solved at a time (bounds the quadrature's memory).
-TARGET_BLOCK = 1 << 14
+#: Segments measured at a time (flat memory; results do not depend on it).
+ARC_BLOCK = 4096
 
 
 @dataclass
@@ -96,6 +88,10 @@ class Curve:
         values = self.evaluate(np.repeat(segment, u.shape[1]), u.ravel(), derivative)
         return values.reshape(*u.shape, -1)
 
+    def speed_grid(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """|P_k'(u)| (with respect to u) at u of shape (m, q) for segments (m,): (m, q)."""
+        return norms(self.evaluate_grid(segment, u, 1))
+
     def is_finite(self) -> bool:
         """Whether the curve's representation holds only finite numbers."""
         return True
@@ -138,120 +134,54 @@ class Curve:
 
     # ------------------------------------------------------------ arc length
 
-    def arc_length(self, rtol: float = ARC_LENGTH_RTOL) -> ArcLength:
+    def arc_length(self, rtol: float = RTOL) -> ArcLength:
         """Integral of |P'(u)| du over every segment (independent of the
-        parametrization), by adaptive composite Gauss-Legendre quadrature.
+        parametrization), by adaptive Gauss-Kronrod quadrature
+        (spline_cli.model.lengths), in blocks of ARC_BLOCK segments for flat
+        memory.  The total is the exact sum of the segments' lengths."""
+        total = self.segment_count
+        lengths, errors, used = np.empty(total), np.empty(total), 0
+        for first in range(0, total, ARC_BLOCK):
+            stop = min(total, first + ARC_BLOCK)
+            table = LengthTable(self if (first, stop) == (0, total) else self.segments(first, stop), rtol)
+            lengths[first:stop], errors[first:stop] = table.lengths, table.error
+            used += table.intervals
+        return ArcLength(math.fsum(lengths.tolist()), lengths, math.fsum(errors.tolist()), used)
 
-        Each subinterval's GAUSS_POINTS-point rule is compared with the sum
-        of the rule on its two halves; the subinterval is accepted when they
-        differ by at most rtol * (length estimate) * (its share of the
-        parameter range), otherwise both halves are refined further.  A kink
-        of |P'| (where P' vanishes, at a cusp) only makes the refinement go
-        deeper there.
-        """
-        nodes, weights = np.polynomial.legendre.leggauss(GAUSS_POINTS)
-        nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights
-        segments = self.segment_count
-        lengths = np.zeros(segments)
-        error = 0.0
-
-        def rule(segment: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
-            width = high - low
-            u = low[:, None] + width[:, None] * nodes[None, :]  # (M, GAUSS_POINTS)
-            with np.errstate(all="ignore"):
-                velocity = self.evaluate_grid(segment, u, 1)
-            return width * (norms(velocity) @ weights)
-
-        segment = np.arange(segments)
-        low, high = np.zeros(segments), np.ones(segments)
-        coarse = rule(segment, low, high)
-        # Rounding noise (in a high-degree polynomial's P') never passes the
-        # test and would double the pending subintervals at every level: a
-        # budget of subintervals per segment stops it (the noise is then in
-        # ``error``).
-        budget = min(MAX_INTERVALS, INTERVALS_PER_SEGMENT * segments + 1024)
-        used = segments
-        for refinement in range(MAX_REFINEMENTS + 1):
-            middle = 0.5 * (low + high)
-            left, right = rule(segment, low, middle), rule(segment, middle, high)
-            fine = left + right
-            difference = np.abs(fine - coarse)
-            estimate = float(np.sum(lengths) + np.sum(fine))
-            allowed = rtol * estimate * (high - low) / segments
-            last = refinement == MAX_REFINEMENTS or 2 * segment.size > budget
-            done = (difference <= allowed) | last | ~np.isfinite(fine)
-            np.add.at(lengths, segment[done], fine[done])
-            error += math.fsum(difference[done])
-            keep = ~done
-            if not keep.any():
-                break
-            segment = np.repeat(segment[keep], 2)
-            low = np.stack([low[keep], middle[keep]], axis=1).ravel()
-            high = np.stack([middle[keep], high[keep]], axis=1).ravel()
-            coarse = np.stack([left[keep], right[keep]], axis=1).ravel()
-            used += segment.size
-        return ArcLength(math.fsum(lengths), lengths, error, used)
-
-    def head(self, segment: np.ndarray, u: np.ndarray) -> Curve:
-        """Segment_j from 0 to u_j, for each j, as a segment of its own over
-        v in [0, 1]: a curve of len(u) segments."""
-        return Restricted(self, np.asarray(segment), np.zeros(u.shape[0]), np.asarray(u, dtype=float))
+    def segments(self, first: int, stop: int) -> Curve:
+        """Segments first..stop-1 as a curve of their own."""
+        return Restricted(self, np.arange(first, stop), np.zeros(stop - first), np.ones(stop - first))
 
     def partial_lengths(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Arc length of segment_j from u = 0 to u_j, for each j: (len(u),)."""
+        """Arc length of segment_j from u = 0 to u_j, for each j: (len(u),).
+        Measured per block of ARC_BLOCK segments (spline_cli.model.lengths)."""
+        segment, u = np.asarray(segment), np.asarray(u, dtype=float)
         lengths = np.zeros(u.shape[0])
-        positive = u > 0.0
-        if positive.any():
-            lengths[positive] = self.head(segment[positive], u[positive]).arc_length().segments
+        block = segment // ARC_BLOCK
+        for index in np.unique(block).tolist():
+            rows = np.flatnonzero(block == index)
+            first = index * ARC_BLOCK
+            table = LengthTable(self.segments(first, min(self.segment_count, first + ARC_BLOCK)))
+            lengths[rows] = table.partial(segment[rows] - first, u[rows])
         return lengths
 
     def locate_lengths(self, targets: np.ndarray, lengths: np.ndarray,
                        accuracy: float) -> tuple[np.ndarray, np.ndarray]:
         """The inverse arc length: (segment, u) of the points at arc lengths
-        ``targets`` (ascending) from the start, given the segments' lengths.
-
-        Each target s is found on its segment k by Newton's method on
-        L_k(u) - r = 0 (L_k: the length of segment k up to u, r the target
-        minus the lengths of the segments before; L_k' = |P_k'(u)|), kept
-        inside a bracket that bisection shrinks when Newton would leave it;
-        ``accuracy`` is in units of length.  Zero-length segments are skipped.
-        """
+        ``targets`` (ascending) from the start, given the segments' lengths
+        (``arc_length().segments``), to ``accuracy`` in units of length.
+        Zero-length segments are skipped."""
         starts = np.concatenate([[0.0], np.cumsum(lengths)])
         segment = np.clip(np.searchsorted(starts, targets, side="right") - 1, 0, self.segment_count - 1)
         u = np.empty(targets.shape[0])
-        for first in range(0, targets.shape[0], TARGET_BLOCK):
-            part = slice(first, first + TARGET_BLOCK)
-            u[part] = self._invert(segment[part], targets[part] - starts[segment[part]], lengths[segment[part]],
-                                   accuracy)
+        block = segment // ARC_BLOCK
+        for index in np.unique(block).tolist():
+            rows = np.flatnonzero(block == index)
+            first = index * ARC_BLOCK
+            stop = min(self.segment_count, first + ARC_BLOCK)
+            table = LengthTable(self.segments(first, stop))
+            u[rows] = table.locate(segment[rows] - first, targets[rows] - starts[segment[rows]], accuracy)
         return segment, u
-
-    def _invert(self, segment: np.ndarray, remaining: np.ndarray, lengths: np.ndarray,
-                accuracy: float) -> np.ndarray:
-        """u with L_k(u) = remaining, to ``accuracy`` in length, per target."""
-        low, high = np.zeros(segment.shape[0]), np.ones(segment.shape[0])
-        with np.errstate(all="ignore"):
-            u = np.where(lengths > 0.0, np.clip(remaining / lengths, 0.0, 1.0), 0.0)
-        active = (remaining > 0.0) & (lengths > 0.0)
-        u[~active] = 0.0
-        for _ in range(MAX_NEWTON):
-            if not active.any():
-                break
-            index = np.flatnonzero(active)
-            with np.errstate(all="ignore"):
-                error = self.partial_lengths(segment[index], u[index]) - remaining[index]
-                speed = norms(self.evaluate(segment[index], u[index], 1))
-            done = np.abs(error) <= accuracy
-            low[index] = np.where(error < 0.0, u[index], low[index])
-            high[index] = np.where(error > 0.0, u[index], high[index])
-            with np.errstate(all="ignore"):
-                step = u[index] - error / speed
-            inside = np.isfinite(step) & (step > low[index]) & (step < high[index])
-            step = np.where(inside, step, 0.5 * (low[index] + high[index]))
-            stuck = high[index] - low[index] <= 4.0 * np.finfo(float).eps
-            u[index] = np.where(done | stuck, u[index], step)
-            active[index[done | stuck]] = False
-        return u
-
 
 class Restricted(Curve):
     """Pieces [low_j, high_j] of segments segment_j of a curve, each as a

@@ -15,19 +15,33 @@ from spline_cli.common.errors import DataError
 
 
 def norms(vectors: np.ndarray) -> np.ndarray:
-    """Euclidean norms over the last axis, without overflow or underflow:
-    where the plain sum of squares leaves the safe range, it is redone with
-    each vector scaled by its largest component."""
+    """Euclidean norms over the last axis, without overflow or underflow.
+
+    The squares are added in coordinate order (not by einsum or a SIMD
+    reduction, whose order can vary), so the digits are the same on every
+    CPU.  Where the plain sum of squares leaves the safe range, it is redone
+    with each vector scaled by its largest component.
+    """
     with np.errstate(over="ignore", invalid="ignore"):
-        result = np.sqrt(np.einsum("...i,...i->...", vectors, vectors))
+        result = np.sqrt(sum_of_squares(vectors))
     unsafe = ~((result > 1e-150) & (result < 1e150))
     if unsafe.any():
         rows = vectors[unsafe]
         scale = np.max(np.abs(rows), axis=-1) if rows.shape[-1] else np.zeros(rows.shape[:-1])
         safe = np.where((scale == 0.0) | ~np.isfinite(scale), 1.0, scale)
         with np.errstate(over="ignore", invalid="ignore"):
-            result[unsafe] = scale * np.sqrt(np.sum((rows / safe[..., None]) ** 2, axis=-1))
+            result[unsafe] = scale * np.sqrt(sum_of_squares(rows / safe[..., None]))
     return result
+
+
+def sum_of_squares(vectors: np.ndarray) -> np.ndarray:
+    """x_0^2 + x_1^2 + ... over the last axis, added in that order."""
+    if vectors.shape[-1] == 0:
+        return np.zeros(vectors.shape[:-1])
+    total = vectors[..., 0] * vectors[..., 0]
+    for axis in range(1, vectors.shape[-1]):
+        total = total + vectors[..., axis] * vectors[..., axis]
+    return total
 
 
 def sequential_sum(terms: np.ndarray) -> np.ndarray:
