@@ -14,7 +14,7 @@ from lxml import etree
 
 from spline_cli import __version__
 from spline_cli.cli.app import cli
-from spline_cli.read.table import parse_csv
+from spline_cli.readers.table import parse_csv
 
 SVG = "{http://www.w3.org/2000/svg}"
 ZIGZAG = "x,y\n0,0\n1,2\n2,0\n3,2\n4,0\n"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from spline_cli.read.table import parse_csv
+from spline_cli.readers.table import parse_csv
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 PYTHON = shlex.quote(sys.executable)

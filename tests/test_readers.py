@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from spline_cli.common.errors import DataError
-from spline_cli.read.files import parse_bytes, parse_json
-from spline_cli.read.sources import STDIN_NAME, detect_format
-from spline_cli.read.table import parse_csv
+from spline_cli.readers.files import parse_bytes, parse_json
+from spline_cli.readers.sources import STDIN_NAME, detect_format
+from spline_cli.readers.table import parse_csv
 
 
 def points_of(curve) -> list[list[float]]:

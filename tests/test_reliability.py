@@ -70,7 +70,7 @@ def test_an_unforeseen_exception_in_the_builder_is_an_internal_error_without_tra
 
 
 def test_an_unforeseen_exception_in_the_reader_is_an_internal_error(workdir, monkeypatch):
-    from spline_cli.read import files
+    from spline_cli.readers import files
 
     def broken(text, warn):
         raise KeyError("points")
@@ -476,7 +476,7 @@ def test_converting_never_opens_a_socket(monkeypatch):
 
 @pytest.mark.parametrize("stdin", [True, False], ids=["stdin", "file"])
 def test_json_larger_than_the_limit_is_refused_clearly(workdir, monkeypatch, stdin):
-    from spline_cli.read import jsonin
+    from spline_cli.readers import jsonin
 
     monkeypatch.setattr(jsonin, "MAX_JSON_BYTES", 100)
     text = json.dumps({"points": [[i, i] for i in range(20)]})
@@ -496,7 +496,7 @@ def test_json_larger_than_the_limit_is_refused_clearly(workdir, monkeypatch, std
 
 
 def test_json_exactly_at_the_size_limit_is_read(monkeypatch):
-    from spline_cli.read import jsonin
+    from spline_cli.readers import jsonin
 
     text = json.dumps([[0, 0], [1, 1]]).encode()
     monkeypatch.setattr(jsonin, "MAX_JSON_BYTES", len(text))

@@ -17,7 +17,7 @@ from scipy.integrate import quad
 from spline_cli.cli.app import cli
 from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.model.control import ControlCurve
-from spline_cli.read.table import parse_csv
+from spline_cli.readers.table import parse_csv
 from spline_cli.sampling.resample import by_spacing, by_tolerance, spacing_parameters
 from spline_cli.sampling.uniform import sample
 

@@ -15,8 +15,8 @@ from click.testing import CliRunner
 
 from spline_cli.cli.app import cli
 from spline_cli.common.errors import DataError
-from spline_cli.read.files import parse_bytes, read_curves
-from spline_cli.read.sources import detect_format
+from spline_cli.readers.files import parse_bytes, read_curves
+from spline_cli.readers.sources import detect_format
 
 ROOT = Path(__file__).resolve().parent.parent
 SVG_OPEN = '<svg xmlns="http://www.w3.org/2000/svg">'

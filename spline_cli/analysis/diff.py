@@ -25,7 +25,7 @@ The layouts are the writers' (spline_cli.writers):
   the overlays are derived from the curves and not compared.
 
 Files are read, their format sniffed and their JSON and XML parsed by the
-read layer (spline_cli.read), as convert reads its input: the same limits
+read layer (spline_cli.readers), as convert reads its input: the same limits
 and messages, and an SVG with entity declarations is refused.
 """
 
@@ -41,10 +41,10 @@ import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import OUTPUT_FORMATS, coordinate_names
-from spline_cli.read.jsonin import load_json
-from spline_cli.read.safexml import parse_xml
-from spline_cli.read.sources import decode_text, detect_format, read_source
-from spline_cli.read.table import parse_number
+from spline_cli.readers.jsonin import load_json
+from spline_cli.readers.safexml import parse_xml
+from spline_cli.readers.sources import decode_text, detect_format, read_source
+from spline_cli.readers.table import parse_number
 
 #: Differing values listed by default before "... and N more".
 DEFAULT_LISTED = 10

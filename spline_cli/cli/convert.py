@@ -14,6 +14,7 @@ from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import curve_options, explicit_settings, sampling_options, svg_options
 from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
 from spline_cli.common.names import OUTPUT_FORMATS
+from spline_cli.common.registry import TYPES
 
 if TYPE_CHECKING:  # numpy: imported once a command runs
     from spline_cli.pipeline.convert import ConvertOptions
@@ -22,7 +23,42 @@ if TYPE_CHECKING:  # numpy: imported once a command runs
 OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
 
 
-@click.command(epilog=EXAMPLES["convert"])
+def _type_lines() -> str:
+    """The curve types' lines of convert --help, from the registry."""
+    lines = []
+    for name, record in TYPES.items():
+        first, *rest = record.summary.split("\n")
+        lines.append(f"  {name:<12} {first}")
+        lines += [f"  {'':<12} {line}" for line in rest]
+    return "\n".join(lines)
+
+
+CONVERT_HELP = f"""Convert control points in INPUT files (or stdin) into a spline.
+
+\b
+Curve types (--type):
+{_type_lines()}
+\b
+End policies (--ends):
+  open     do not draw the final segments (only windows of four real points)
+  double   double up the end points: p_-1 = p_0, p_n = p_n-1
+  clamped  start and end on the end points: as double (bspline: triple them)
+  closed   loop the spline around: indices wrap modulo n (natural:
+           periodic; monotone cannot be closed)
+  zero     zero end tangents, as d3-shape's curveCardinal and
+           curveCatmullRom ({", ".join(name for name, record in TYPES.items() if "zero" in record.segments)})
+natural and monotone go through every point with n-1 segments for open,
+double and clamped alike (natural: zero second derivative at the ends;
+monotone: scipy's PCHIP end slopes).
+\b
+Sampling: -n N per segment (S*N+1 points), or --spacing D (equal arc
+length steps D), or --tolerance E (few points, polyline within E).
+
+Options given on the command line win over a JSON curve's own options.
+"""
+
+
+@click.command(help=CONVERT_HELP, epilog=EXAMPLES["convert"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
 @click.option("--to", "output_format", type=click.Choice(OUTPUT_FORMATS),
@@ -53,37 +89,6 @@ OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
 @click.pass_context
 def convert(ctx: click.Context, inputs, settings, input_format, output_format, output, out_dir, jobs, precision,
             svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:
-    """Convert control points in INPUT files (or stdin) into a spline.
-
-    \b
-    Curve types (--type):
-      hermite      interpolating, C1: p_k, p_k+1 and their tangents dx,dy from the input
-      cardinal     interpolating, C1: tangents s(p_k+1 - p_k-1), s = (1-t)/2, t = --tension
-      catmull-rom  interpolating, C1: knots spaced |p_i+1 - p_i|^alpha (--alpha)
-      bspline      approximating, C2: uniform cubic B-spline, stays in the convex hull
-      polynomial   interpolating, C-infinity: the direct approach, one polynomial of degree n-1
-      linear       interpolating, C0: straight segments from point to point
-      natural      interpolating, C2: the natural cubic spline (one global solve)
-      monotone     interpolating, C1 in x: Fritsch-Carlson (scipy's PCHIP), y(x)
-                   never overshoots the data; x must increase strictly
-    \b
-    End policies (--ends):
-      open     do not draw the final segments (only windows of four real points)
-      double   double up the end points: p_-1 = p_0, p_n = p_n-1
-      clamped  start and end on the end points: as double (bspline: triple them)
-      closed   loop the spline around: indices wrap modulo n (natural:
-               periodic; monotone cannot be closed)
-      zero     zero end tangents, as d3-shape's curveCardinal and
-               curveCatmullRom (cardinal, catmull-rom, natural, monotone)
-    natural and monotone go through every point with n-1 segments for open,
-    double and clamped alike (natural: zero second derivative at the ends;
-    monotone: scipy's PCHIP end slopes).
-    \b
-    Sampling: -n N per segment (S*N+1 points), or --spacing D (equal arc
-    length steps D), or --tolerance E (few points, polyline within E).
-
-    Options given on the command line win over a JSON curve's own options.
-    """
     catch_termination()
     explicit = explicit_settings(ctx)
     inputs = list(inputs) or ["-"]

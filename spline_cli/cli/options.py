@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 import click
 
 from spline_cli.cli.params import Colour, FiniteFloat, ShowList
-from spline_cli.common.names import END_POLICIES, INPUT_FORMATS, SVG_STYLES
+from spline_cli.common.names import DEFAULTS, END_POLICIES, INPUT_FORMATS, SVG_STYLES
 from spline_cli.common.registry import CURVE_TYPES
 
 Command = TypeVar("Command", bound=Callable[..., Any])
@@ -48,15 +48,16 @@ def option_group(keyword: str, options: dict[str, Callable[[Command], Command]])
 
 #: The options that say which curve to build (the settings a JSON curve may also give), shared by convert and info.
 CURVE_SETTINGS = {
-    "type": click.option("-t", "--type", type=click.Choice(CURVE_TYPES), default="cardinal", show_default=True,
+    "type": click.option("-t", "--type", type=click.Choice(CURVE_TYPES), default=DEFAULTS["type"], show_default=True,
                          help="Curve type (listed in spline-cli convert --help)."),
-    "tension": click.option("--tension", type=FiniteFloat(), default=0.0, show_default=True,
+    "tension": click.option("--tension", type=FiniteFloat(), default=DEFAULTS["tension"], show_default=True,
                             help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
-    "alpha": click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=0.5, show_default=True,
+    "alpha": click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=DEFAULTS["alpha"], show_default=True,
                           help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
-    "ends": click.option("-e", "--ends", type=click.Choice(END_POLICIES), default="clamped", show_default=True,
+    "ends": click.option("-e", "--ends", type=click.Choice(END_POLICIES), default=DEFAULTS["ends"], show_default=True,
                          help="End policy (listed in spline-cli convert --help)."),
-    "samples": click.option("-n", "--samples", type=click.IntRange(min=1), default=16, show_default=True,
+    "samples": click.option("-n", "--samples", type=click.IntRange(min=1), default=DEFAULTS["samples"],
+                            show_default=True,
                             help="Samples per segment N: a curve of S segments gives S*N+1 points."),
 }
 INPUT_FORMAT = click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),

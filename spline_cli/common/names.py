@@ -5,6 +5,13 @@ choices, and the library checks JSON per-curve options against the same
 tuples.  The curve types are in spline_cli.common.registry.
 """
 
+from types import MappingProxyType
+
+#: The defaults of the curve settings (-t/--type, -e/--ends, --tension,
+#: --alpha, -n/--samples of convert and info, and of spline_cli.build),
+#: read-only: ``dict(DEFAULTS)`` is a copy to change.
+DEFAULTS = MappingProxyType({"type": "cardinal", "ends": "clamped", "tension": 0.0, "alpha": 0.5, "samples": 16})
+
 END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 INPUT_FORMATS = ("csv", "json", "svg", "geojson")
 OUTPUT_FORMATS = ("csv", "svg", "json")

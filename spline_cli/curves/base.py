@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from spline_cli.common.names import DEFAULTS
 from spline_cli.model.basis import apply_basis
 from spline_cli.model.cubic import PiecewiseCubic, horner
 
@@ -31,10 +32,10 @@ from spline_cli.model.cubic import PiecewiseCubic, horner
 class CurveSpec:
     """How to build a curve: the options of docs/reference.md sections 2 and 3."""
 
-    curve_type: str = "cardinal"
-    ends: str = "clamped"
-    tension: float = 0.0
-    alpha: float = 0.5
+    curve_type: str = DEFAULTS["type"]
+    ends: str = DEFAULTS["ends"]
+    tension: float = DEFAULTS["tension"]
+    alpha: float = DEFAULTS["alpha"]
 
 
 

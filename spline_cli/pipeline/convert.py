@@ -11,7 +11,6 @@ options, which win over the defaults.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import partial
@@ -20,26 +19,19 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import END_POLICIES
-from spline_cli.common.registry import CURVE_TYPES
+from spline_cli.common.names import DEFAULTS
 from spline_cli.curves.plan import CurveSpec, plan
 from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
+from spline_cli.curves.settings import resolve as resolve_settings
 from spline_cli.model.control import ControlCurve
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
-from spline_cli.read.files import read_curves
+from spline_cli.readers.files import read_curves
 from spline_cli.sampling.uniform import CHUNK_SEGMENTS, sample_blocks
 from spline_cli.writers.csv import write_csv
 from spline_cli.writers.json import write_json
 from spline_cli.writers.sampled import SampledCurve, SvgOptions
 from spline_cli.writers.svg import write_svg
 
-DEFAULTS: dict[str, Any] = {
-    "type": "cardinal",
-    "ends": "clamped",
-    "tension": 0.0,
-    "alpha": 0.5,
-    "samples": 16,
-}
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
 #: the output streams in flat memory, but a billion rows fill a disk.
 MAX_SAMPLES_DEFAULT = 1_000_000_000
@@ -68,42 +60,9 @@ class ConvertOptions:
     fields: tuple[str, ...] | None = None
 
 
-def _is_finite(number: int | float) -> bool:
-    try:
-        return math.isfinite(number)
-    except OverflowError:  # an integer beyond double range
-        return False
-
-
-def _check_option(name: str, value: Any, where: str) -> Any:
-    """Validate one per-curve JSON option."""
-    if name == "type":
-        if value not in CURVE_TYPES:
-            raise DataError(f"{where}type: unknown curve type {value!r} (one of {', '.join(CURVE_TYPES)})")
-    elif name == "ends":
-        if value not in END_POLICIES:
-            raise DataError(f"{where}ends: unknown end policy {value!r} (one of {', '.join(END_POLICIES)})")
-    elif name in ("tension", "alpha"):
-        if type(value) not in (int, float) or not _is_finite(value):
-            raise DataError(f"{where}{name}: expected a finite number, got {value!r}")
-        if name == "alpha" and not 0.0 <= value <= 1.0:
-            raise DataError(f"{where}alpha: must be between 0 and 1, got {value!r}")
-        value = float(value)
-    elif name == "samples":
-        if type(value) is not int or value < 1:
-            raise DataError(f"{where}samples: expected a whole number >= 1, got {value!r}")
-    return value
-
-
 def resolve(curve: ControlCurve, options: ConvertOptions) -> tuple[CurveSpec, int]:
-    """The curve's spec and samples per segment, after option precedence."""
-    chosen = dict(options.settings)
-    for name, value in curve.options.items():
-        checked = _check_option(name, value, "")
-        if name not in options.explicit:
-            chosen[name] = checked
-    spec = CurveSpec(chosen["type"], chosen["ends"], chosen["tension"], chosen["alpha"])
-    return spec, chosen["samples"]
+    """The curve's spec and samples per segment, after option precedence (curves.settings)."""
+    return resolve_settings(curve, options.settings, options.explicit)
 
 
 def _describe(curve: ControlCurve, index: int, several: bool) -> str:

@@ -24,8 +24,8 @@ import numpy as np
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import COORDINATE_NAMES
 from spline_cli.model.control import ControlCurve
-from spline_cli.read.sources import decode_block, drop_byte_order_mark
-from spline_cli.read.store import PointStore
+from spline_cli.readers.sources import decode_block, drop_byte_order_mark
+from spline_cli.readers.store import PointStore
 
 TANGENT_NAMES = ("dx", "dy", "dz")
 ID_NAMES = ("curve", "id")

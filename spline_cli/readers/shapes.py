@@ -8,7 +8,7 @@ its own option, which an explicit ``--ends`` overrides like any per-curve
 option.  The ``transform`` attributes of the element and its ancestors are
 applied, so the points are where the drawing shows them (the document's user
 space; the root's ``viewBox`` only fits that space into the picture and is
-not applied).  The XML is parsed by spline_cli.read.safexml: entity
+not applied).  The XML is parsed by spline_cli.readers.safexml: entity
 declarations (the billion laughs, external entities) are refused, nothing is
 fetched.
 
@@ -30,9 +30,9 @@ import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
-from spline_cli.read.jsonin import check_text, json_rows, load_json
-from spline_cli.read.safexml import parse_xml
-from spline_cli.read.sources import Warn
+from spline_cli.readers.jsonin import check_text, json_rows, load_json
+from spline_cli.readers.safexml import parse_xml
+from spline_cli.readers.sources import Warn
 
 SVG_NAMESPACE = "{http://www.w3.org/2000/svg}"
 #: Elements whose content is not drawn where it stands (templates, clip paths, ...).

@@ -2,7 +2,7 @@
 
 ``read_curves`` reads a path (or ``-`` for standard input) into its
 ControlCurves, ``parse_bytes`` does the same for bytes already in memory.
-The format comes from the caller, else from spline_cli.read.sources'
+The format comes from the caller, else from spline_cli.readers.sources'
 sniffer; CSV-like tables are read in blocks (flat memory for any size),
 JSON, SVG and GeoJSON as whole documents of at most 1 GiB.  Every problem is
 a DataError naming the input, and the line and column (tables, XML) or the
@@ -15,9 +15,9 @@ from typing import Any
 
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
-from spline_cli.read import jsonin, shapes
-from spline_cli.read.sources import Warn, detect_format, no_warning, opened
-from spline_cli.read.table import FIRST_BLOCK_BYTES, blocks_of, iter_blocks, parse_csv_blocks
+from spline_cli.readers import jsonin, shapes
+from spline_cli.readers.sources import Warn, detect_format, no_warning, opened
+from spline_cli.readers.table import FIRST_BLOCK_BYTES, blocks_of, iter_blocks, parse_csv_blocks
 
 #: The formats read as one whole document rather than in blocks.
 DOCUMENT_FORMATS = ("json", "svg", "geojson")

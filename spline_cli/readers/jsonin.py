@@ -17,7 +17,7 @@ import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
-from spline_cli.read.sources import Warn, decode_text, no_warning
+from spline_cli.readers.sources import Warn, decode_text, no_warning
 
 #: Larger JSON is refused with a clear message (CSV has no such limit).
 MAX_JSON_BYTES = 1 << 30

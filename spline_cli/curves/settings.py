@@ -1,0 +1,55 @@
+"""Which curve to build for one input curve: the settings given on the
+command line (or to spline_cli.build) win over a JSON curve's own options,
+which win over the defaults (docs/reference.md section 5)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Mapping
+from typing import Any
+
+from spline_cli.common.errors import DataError
+from spline_cli.common.names import END_POLICIES
+from spline_cli.common.registry import CURVE_TYPES
+from spline_cli.curves.base import CurveSpec
+from spline_cli.model.control import ControlCurve
+
+
+def is_finite(number: int | float) -> bool:
+    try:
+        return math.isfinite(number)
+    except OverflowError:  # an integer beyond double range
+        return False
+
+
+def check_option(name: str, value: Any, where: str = "") -> Any:
+    """Validate one per-curve JSON option; ``where`` prefixes the message."""
+    if name == "type":
+        if value not in CURVE_TYPES:
+            raise DataError(f"{where}type: unknown curve type {value!r} (one of {', '.join(CURVE_TYPES)})")
+    elif name == "ends":
+        if value not in END_POLICIES:
+            raise DataError(f"{where}ends: unknown end policy {value!r} (one of {', '.join(END_POLICIES)})")
+    elif name in ("tension", "alpha"):
+        if type(value) not in (int, float) or not is_finite(value):
+            raise DataError(f"{where}{name}: expected a finite number, got {value!r}")
+        if name == "alpha" and not 0.0 <= value <= 1.0:
+            raise DataError(f"{where}alpha: must be between 0 and 1, got {value!r}")
+        value = float(value)
+    elif name == "samples":
+        if type(value) is not int or value < 1:
+            raise DataError(f"{where}samples: expected a whole number >= 1, got {value!r}")
+    return value
+
+
+def resolve(curve: ControlCurve, settings: Mapping[str, Any], explicit: Collection[str]) -> tuple[CurveSpec, int]:
+    """The curve's spec and samples per segment: ``settings`` (type, ends,
+    tension, alpha, samples), except where the curve's own options say
+    otherwise and the setting is not among the ``explicit`` ones."""
+    chosen = dict(settings)
+    for name, value in curve.options.items():
+        checked = check_option(name, value)
+        if name not in explicit:
+            chosen[name] = checked
+    spec = CurveSpec(chosen["type"], chosen["ends"], chosen["tension"], chosen["alpha"])
+    return spec, chosen["samples"]
