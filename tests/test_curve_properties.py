@@ -11,13 +11,19 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from spline_cli.common.errors import DataError
+from spline_cli.common.names import END_POLICIES
+from spline_cli.common.registry import TYPES as REGISTRY
+from spline_cli.common.registry import refusal
 from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.model.control import ControlCurve
 from spline_cli.sampling.uniform import sample
 
-TYPES = ["hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear"]
-ENDS = ["open", "double", "clamped", "closed"]
-INTERPOLATING = ["hermite", "cardinal", "catmull-rom", "polynomial", "linear"]
+#: Every curve type and end policy the registry knows: a new type gets every shared check below.
+TYPES = list(REGISTRY)
+ENDS = list(END_POLICIES)
+INTERPOLATING = [kind for kind in TYPES if kind != "bspline"]
+#: Types that take any points (monotone needs strictly increasing x: tests/test_families.py checks it on its own).
+ANY_POINTS = [kind for kind in TYPES if kind != "monotone"]
 FOUR_POINT_TYPES = ["cardinal", "catmull-rom", "bspline"]
 SAMPLES = 8
 
@@ -47,6 +53,23 @@ SEGMENTS = {
     ("polynomial", "double"): lambda n: n - 1,
     ("polynomial", "clamped"): lambda n: n - 1,
     ("polynomial", "closed"): None,
+    ("natural", "open"): lambda n: n - 1,
+    ("natural", "double"): lambda n: n - 1,
+    ("natural", "clamped"): lambda n: n - 1,
+    ("natural", "closed"): lambda n: n,
+    ("monotone", "open"): lambda n: n - 1,
+    ("monotone", "double"): lambda n: n - 1,
+    ("monotone", "clamped"): lambda n: n - 1,
+    ("monotone", "closed"): None,
+    # zero end tangents (d3-shape's): for the types that compute their own tangents
+    ("cardinal", "zero"): lambda n: n - 1,
+    ("catmull-rom", "zero"): lambda n: n - 1,
+    ("natural", "zero"): lambda n: n - 1,
+    ("monotone", "zero"): lambda n: n - 1,
+    ("hermite", "zero"): None,
+    ("bspline", "zero"): None,
+    ("polynomial", "zero"): None,
+    ("linear", "zero"): None,
 }
 
 #: docs/reference.md section 3: at least 2 points, 4 for open cardinal, catmull-rom and bspline, 3 for closed.
@@ -61,6 +84,17 @@ def random_points(seed: int, n: int, dims: int = 2) -> np.ndarray:
     return np.random.default_rng(seed).uniform(-10.0, 10.0, size=(n, dims))
 
 
+def test_the_registry_agrees_with_the_reference_table():
+    """Segment counts and refusals of every type x end policy, as the reference states them."""
+    assert set(SEGMENTS) == {(kind, ends) for kind in TYPES for ends in ENDS}
+    for (kind, ends), count in SEGMENTS.items():
+        if count is None:
+            assert refusal(kind, ends) is not None, (kind, ends)
+        else:
+            assert refusal(kind, ends) is None, (kind, ends)
+            assert [REGISTRY[kind].segment_count(ends, n) for n in (4, 5, 9)] == [count(n) for n in (4, 5, 9)]
+
+
 def make_curve(
     points: np.ndarray,
     curve_type: str,
@@ -71,6 +105,9 @@ def make_curve(
 ):
     if curve_type == "hermite" and tangents is None:
         tangents = np.random.default_rng(len(points)).normal(size=points.shape) * 3.0
+    if curve_type == "monotone":  # a function of x: the same values, the x in increasing order
+        points = np.array(points, dtype=float)
+        points[:, 0] = np.sort(points[:, 0])
     control = ControlCurve(np.asarray(points, dtype=float), tangents)
     return build(control, CurveSpec(curve_type, ends, tension, alpha))
 
@@ -141,7 +178,7 @@ def test_too_few_points_is_a_data_error(curve_type, ends):
 
 
 @pytest.mark.parametrize("dims", [2, 3])
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(INTERPOLATING))
+@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases([kind for kind in INTERPOLATING if kind in ANY_POINTS]))
 def test_interpolating_types_pass_through_every_control_point(curve_type, ends, alpha, dims):
     points = random_points(11, 7, dims)
     samples = sample(make_curve(points, curve_type, ends, alpha=alpha), SAMPLES)
@@ -206,7 +243,7 @@ def test_double_bspline_does_not_reach_the_end_points(dims):
     assert np.linalg.norm(samples - points[-1], axis=1).min() > 1e-3 * size_of(points)
 
 
-@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("ends", REGISTRY["cardinal"].ends)
 def test_tension_one_gives_straight_segments(ends):
     points = random_points(16, 7)
     curve = make_curve(points, "cardinal", ends, tension=1.0)
@@ -272,7 +309,7 @@ def test_c1_continuity_at_every_joint(curve_type, ends, alpha, dims):
 
 
 @pytest.mark.parametrize("tension", [-0.5, 0.5, 1.0])
-@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("ends", REGISTRY["cardinal"].ends)
 def test_cardinal_c1_for_every_tension(ends, tension):
     points = random_points(22, 8)
     curve = make_curve(points, "cardinal", ends, tension=tension)
@@ -290,7 +327,7 @@ def test_catmull_rom_is_not_c1_in_the_local_parameter(alpha):
 
 
 @pytest.mark.parametrize("dims", [2, 3])
-@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("ends", REGISTRY["bspline"].ends)
 def test_bspline_c2_continuity_at_every_joint(ends, dims):
     points = random_points(23, 8, dims)
     curve = make_curve(points, "bspline", ends)
@@ -298,7 +335,7 @@ def test_bspline_c2_continuity_at_every_joint(ends, dims):
         assert_continuous(curve, derivative, points)
 
 
-@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("ends", REGISTRY["cardinal"].ends)
 def test_cardinal_is_not_c2(ends):
     # The C2 measurement must be able to fail: a cardinal spline's curvature jumps.
     points = random_points(24, 8)
@@ -307,7 +344,7 @@ def test_cardinal_is_not_c2(ends):
         assert_continuous(curve, 2, points)
 
 
-@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("ends", REGISTRY["linear"].ends)
 def test_linear_is_c0_only(ends):
     points = random_points(25, 6)
     curve = make_curve(points, "linear", ends)
@@ -316,7 +353,7 @@ def test_linear_is_c0_only(ends):
         assert_continuous(curve, 1, points)
 
 
-@pytest.mark.parametrize("ends", ENDS)
+@pytest.mark.parametrize("ends", REGISTRY["hermite"].ends)
 def test_hermite_derivatives_are_the_given_tangents(ends):
     points = random_points(26, 6)
     tangents = random_points(27, 6)
@@ -415,7 +452,7 @@ COINCIDENT = {
 
 
 @pytest.mark.parametrize("shape", list(COINCIDENT))
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(TYPES))
+@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(ANY_POINTS))
 def test_coincident_points_give_finite_output(curve_type, ends, alpha, shape):
     points = COINCIDENT[shape]
     samples = sample(make_curve(points, curve_type, ends, alpha=alpha), SAMPLES)
@@ -425,7 +462,7 @@ def test_coincident_points_give_finite_output(curve_type, ends, alpha, shape):
 
 
 @pytest.mark.parametrize("shape", list(COINCIDENT))
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(INTERPOLATING))
+@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases([kind for kind in INTERPOLATING if kind in ANY_POINTS]))
 def test_coincident_points_still_pass_through_every_point(curve_type, ends, alpha, shape):
     points = COINCIDENT[shape]
     samples = sample(make_curve(points, curve_type, ends, alpha=alpha), SAMPLES)

@@ -32,11 +32,13 @@ from hypothesis import strategies as st
 from lxml import etree
 
 from spline_cli.cli.app import cli
-from spline_cli.common.names import coordinate_names
+from spline_cli.common.names import END_POLICIES, coordinate_names
+from spline_cli.common.registry import TYPES as REGISTRY
 
-TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "polynomial", "linear")
-ENDS = ("open", "double", "clamped", "closed")
-INTERPOLATING = ("hermite", "cardinal", "catmull-rom", "polynomial", "linear")
+#: Every type and end policy of the registry: a new type gets every property below.
+TYPES = tuple(REGISTRY)
+ENDS = tuple(END_POLICIES)
+INTERPOLATING = tuple(kind for kind in TYPES if kind != "bspline")
 FORMATS = ("csv", "json", "svg")
 PRECIOUS = b"an existing output file\nthat a failed run must not touch\n"
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
@@ -59,9 +61,9 @@ def count(name: str) -> None:
 
 
 def segments(curve_type: str, ends: str, n: int) -> int:
-    """docs/reference.md section 3's table."""
+    """docs/reference.md section 3's table (tests/test_curve_properties.py checks the registry against it)."""
     if curve_type in ("cardinal", "catmull-rom", "bspline"):
-        return {"open": n - 3, "double": n - 1, "closed": n,
+        return {"open": n - 3, "double": n - 1, "closed": n, "zero": n - 1,
                 "clamped": n + 1 if curve_type == "bspline" else n - 1}[ends]
     return n if ends == "closed" else n - 1
 
@@ -250,7 +252,8 @@ def test_a_few_random_inputs_through_the_real_program(tmp_path):
         data = bytes(rng.integers(0, 256, size=int(rng.integers(0, 120)), dtype=np.uint8))
         if index % 2:
             data = b"0 0\n1 1\n2 " + data
-        curve_type, ends = TYPES[index], ENDS[index % 4]
+        curve_type = TYPES[index]
+        ends = REGISTRY[curve_type].ends[index % len(REGISTRY[curve_type].ends)]
         (tmp_path / "out.csv").write_bytes(PRECIOUS)
         completed = subprocess.run([str(CONSOLE_SCRIPT), "convert", "-t", curve_type, "-e", ends, "-o", "out.csv"],
                                    input=data, capture_output=True, cwd=tmp_path, timeout=60, check=False)
@@ -269,14 +272,14 @@ COORDINATES = st.one_of(st.sampled_from([0.0, 1.0, -2.5, 3.0]),
 
 @st.composite
 def valid_curves(draw):
-    curve_type, ends = draw(st.sampled_from(TYPES)), draw(st.sampled_from(ENDS))
-    if (curve_type, ends) == ("polynomial", "closed"):
-        ends = "clamped"
+    curve_type = draw(st.sampled_from(TYPES))
+    ends = draw(st.sampled_from(REGISTRY[curve_type].ends))
     dims = draw(st.integers(2, 3))
-    minimum = 3 if ends == "closed" else 4 if ends == "open" and curve_type in ("cardinal", "catmull-rom",
-                                                                                "bspline") else 2
+    minimum = REGISTRY[curve_type].minimum_points(ends)
     point = st.lists(COORDINATES, min_size=dims, max_size=dims)
     curves = draw(st.lists(st.lists(point, min_size=minimum, max_size=9), min_size=1, max_size=3))
+    if curve_type == "monotone":  # a function of x: x strictly increasing, the other coordinates as drawn
+        curves = [[[float(index), *rest] for index, (_, *rest) in enumerate(points)] for points in curves]
     tangents = [draw(st.lists(point, min_size=len(points), max_size=len(points))) for points in curves]
     alpha = draw(st.sampled_from([0.0, 0.5, 1.0]))
     return curve_type, ends, alpha, dims, curves, tangents
