@@ -112,6 +112,35 @@ class PiecewiseCubic(Curve):
             speed[rows] = norms(horner(self.coeffs[segment[rows]][:, None], u[rows][..., None], 1))
         return speed
 
+    def speed_at_nodes(self, segment: np.ndarray, low: np.ndarray, width: np.ndarray,
+                       nodes: np.ndarray) -> np.ndarray:
+        """One row of speeds per node, each over all the segments (long
+        inner loops, no transposes): the same operations as speed_grid."""
+        coeffs = self.coeffs[segment]  # (m, 4, D)
+        dims = coeffs.shape[2]
+        slopes = [(3.0 * coeffs[:, 0, axis], 2.0 * coeffs[:, 1, axis], coeffs[:, 2, axis]) for axis in range(dims)]
+        speed = np.empty((nodes.shape[0], segment.shape[0]))
+        for row, node in enumerate(nodes.tolist()):
+            u = low + width * node
+            out = speed[row]
+            for axis, (a, b, c) in enumerate(slopes):
+                velocity = a * u
+                velocity += b
+                velocity *= u
+                velocity += c
+                velocity *= velocity
+                if axis == 0:
+                    out[...] = velocity
+                else:
+                    out += velocity
+            np.sqrt(out, out=out)
+        unsafe = ~((speed > 1e-150) & (speed < 1e150))
+        if unsafe.any():  # redo those segments with the overflow-safe norm
+            columns = np.flatnonzero(unsafe.any(axis=0))
+            grid = low[columns, None] + width[columns, None] * nodes[None, :]
+            speed[:, columns] = norms(horner(coeffs[columns][:, None], grid[..., None], 1)).T
+        return speed
+
     def is_finite(self) -> bool:
         return bool(np.isfinite(self.coeffs).all())
 

@@ -92,6 +92,11 @@ class Curve:
         """|P_k'(u)| (with respect to u) at u of shape (m, q) for segments (m,): (m, q)."""
         return norms(self.evaluate_grid(segment, u, 1))
 
+    def speed_at_nodes(self, segment: np.ndarray, low: np.ndarray, width: np.ndarray,
+                       nodes: np.ndarray) -> np.ndarray:
+        """|P_k'(u)| at u = low + width * node for every node of the rule: (nodes, m)."""
+        return self.speed_grid(segment, low[:, None] + width[:, None] * nodes[None, :]).T
+
     def is_finite(self) -> bool:
         """Whether the curve's representation holds only finite numbers."""
         return True

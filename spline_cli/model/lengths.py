@@ -20,8 +20,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from spline_cli.model.numerics import norms
-
 if TYPE_CHECKING:
     from spline_cli.model.curve import Curve
 
@@ -51,15 +49,16 @@ _GAUSS_WEIGHTS = np.array([0.0, 0.5555555555555555555555556, 0.0, 0.888888888888
                            0.5555555555555555555555556, 0.0])
 #: On [0, 1].
 NODES = 0.5 * (_KRONROD_NODES + 1.0)
+_AT_LOW = np.zeros(1)  # the one node u = low of speed_at_nodes
 KRONROD = 0.5 * _KRONROD_WEIGHTS
 GAUSS = 0.5 * _GAUSS_WEIGHTS
 
 
-def weighted_sum(values: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """sum_g weights[g] * values[..., g] over the non-zero weights, added in order (no BLAS)."""
+def weighted_rows(rows: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """sum_g weights[g] * rows[g] over the non-zero weights, added in order (no BLAS)."""
     total = None
     for g in np.flatnonzero(weights).tolist():
-        term = weights[g] * values[..., g]
+        term = weights[g] * rows[g]
         total = term if total is None else total + term
     return total
 
@@ -90,9 +89,9 @@ def integrate(curve: Curve, segment: np.ndarray, low: np.ndarray, high: np.ndarr
     for depth in range(MAX_DEPTH + 1):
         width = b - a
         with np.errstate(all="ignore"):
-            speed = curve.speed_grid(segment[owner], a[:, None] + width[:, None] * NODES[None, :])
-            kronrod = width * weighted_sum(speed, KRONROD)
-            error = np.abs(kronrod - width * weighted_sum(speed, GAUSS))
+            speed = curve.speed_at_nodes(segment[owner], a, width, NODES)  # (7, m)
+            kronrod = width * weighted_rows(speed, KRONROD)
+            error = np.abs(kronrod - width * weighted_rows(speed, GAUSS))
         used += owner.size
         if depth == 0 and scale is None:
             if groups is None:
@@ -192,7 +191,8 @@ class LengthTable:
             low[index] = np.where(error < 0.0, at, low[index])
             high[index] = np.where(error > 0.0, at, high[index])
             with np.errstate(all="ignore"):
-                step = at - error / norms(self.curve.evaluate(k[index], at, 1))
+                speed = self.curve.speed_at_nodes(k[index], at, np.zeros_like(at), _AT_LOW)[0]
+                step = at - error / speed
             newton = np.isfinite(step) & (step > low[index]) & (step < high[index])
             step = np.where(newton, step, 0.5 * (low[index] + high[index]))
             stuck = high[index] - low[index] <= 4.0 * np.finfo(float).eps
@@ -217,5 +217,4 @@ class LengthTable:
 def _one_rule(curve: Curve, segment: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The 7-point Kronrod rule for the integral of |P_k'| from a to b (signed)."""
     width = b - a
-    speed = curve.speed_grid(segment, a[:, None] + width[:, None] * NODES[None, :])
-    return width * weighted_sum(speed, KRONROD)
+    return width * weighted_rows(curve.speed_at_nodes(segment, a, width, NODES), KRONROD)
