@@ -11,9 +11,6 @@ import numpy as np
 from spline_cli.model.curve import Curve
 from spline_cli.model.numerics import norms
 
-#: Segments of speed_grid evaluated at a time (temporaries of a few hundred kB).
-SPEED_COLUMNS = 4096
-
 
 @dataclass
 class PiecewiseCubic(Curve):
@@ -81,52 +78,31 @@ class PiecewiseCubic(Curve):
         return horner(self.coeffs[segment][:, None], u[..., None], derivative)
 
     def speed_grid(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """|P_k'(u)| by Horner on each coordinate separately, squares added in
-        coordinate order: the same operations as norms(evaluate_grid(segment,
-        u, 1)), laid out (q, m) so that numpy's inner loops run over the
-        segments, SPEED_COLUMNS at a time so the temporaries stay in the cache."""
-        m, q = u.shape
-        speed = np.empty((q, m))
-        grid = np.ascontiguousarray(u.T)
-        for first in range(0, m, SPEED_COLUMNS):
-            columns = slice(first, first + SPEED_COLUMNS)
-            coeffs = self.coeffs[segment[columns]]  # (w, 4, D)
-            at, out = grid[:, columns], speed[:, columns]
-            for axis in range(coeffs.shape[2]):
-                a = 3.0 * coeffs[:, 0, axis]
-                b = 2.0 * coeffs[:, 1, axis]
-                velocity = a * at
-                velocity += b
-                velocity *= at
-                velocity += coeffs[:, 2, axis]
-                velocity *= velocity
-                if axis == 0:
-                    out[...] = velocity
-                else:
-                    out += velocity
-            np.sqrt(out, out=out)
-        speed = np.ascontiguousarray(speed.T)
-        unsafe = ~((speed > 1e-150) & (speed < 1e150))
-        if unsafe.any():  # redo those rows with the overflow-safe norm
-            rows = np.flatnonzero(unsafe.any(axis=1))
-            speed[rows] = norms(horner(self.coeffs[segment[rows]][:, None], u[rows][..., None], 1))
-        return speed
+        """|P_k'(u)| at u of shape (m, q) for segments (m,): (m, q) (see _speed_rows)."""
+        return self._speed_rows(segment, np.ascontiguousarray(u.T)).T
 
     def speed_at_nodes(self, segment: np.ndarray, low: np.ndarray, width: np.ndarray,
                        nodes: np.ndarray) -> np.ndarray:
-        """One row of speeds per node, each over all the segments (long
-        inner loops, no transposes): the same operations as speed_grid."""
+        """One row of speeds per node, each over all the segments: (nodes, m)."""
+        return self._speed_rows(segment, low[None, :] + width[None, :] * nodes[:, None])
+
+    def _speed_rows(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """|P_k'(u)| for u of shape (q, m), segment k = segment[j] in column j.
+
+        Horner on each coordinate separately, the squares added in coordinate
+        order: the same operations as norms(evaluate_grid(..., 1)), but with
+        numpy's inner loops running along the segments.  Where the plain sum
+        of squares leaves the safe range, the overflow-safe norm redoes it.
+        """
         coeffs = self.coeffs[segment]  # (m, 4, D)
-        dims = coeffs.shape[2]
-        slopes = [(3.0 * coeffs[:, 0, axis], 2.0 * coeffs[:, 1, axis], coeffs[:, 2, axis]) for axis in range(dims)]
-        speed = np.empty((nodes.shape[0], segment.shape[0]))
-        for row, node in enumerate(nodes.tolist()):
-            u = low + width * node
-            out = speed[row]
+        slopes = [(3.0 * coeffs[:, 0, axis], 2.0 * coeffs[:, 1, axis], coeffs[:, 2, axis])
+                  for axis in range(coeffs.shape[2])]
+        speed = np.empty(u.shape)
+        for at, out in zip(u, speed, strict=True):
             for axis, (a, b, c) in enumerate(slopes):
-                velocity = a * u
+                velocity = a * at
                 velocity += b
-                velocity *= u
+                velocity *= at
                 velocity += c
                 velocity *= velocity
                 if axis == 0:
@@ -135,10 +111,9 @@ class PiecewiseCubic(Curve):
                     out += velocity
             np.sqrt(out, out=out)
         unsafe = ~((speed > 1e-150) & (speed < 1e150))
-        if unsafe.any():  # redo those segments with the overflow-safe norm
+        if unsafe.any():
             columns = np.flatnonzero(unsafe.any(axis=0))
-            grid = low[columns, None] + width[columns, None] * nodes[None, :]
-            speed[:, columns] = norms(horner(coeffs[columns][:, None], grid[..., None], 1)).T
+            speed[:, columns] = norms(horner(coeffs[columns][:, None], u[:, columns].T[..., None], 1)).T
         return speed
 
     def is_finite(self) -> bool:
