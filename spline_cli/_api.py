@@ -7,7 +7,7 @@ from the global parameter t to (segment, u):
 
     checks, option precedence   pipeline.convert.resolve (convert's own)
     building                    curves.plan.plan, then the plan's build()
-    sampling                    sampling.uniform (S*N+1), sampling.resample
+    sampling                    sampling.uniform (S*N+1), sampling.spacing, sampling.tolerance
     measuring                   the curve model (model.curve.Curve)
     reading                     read.files.read_curves / parse_bytes
     writing                     pipeline.convert.write_sampled, writers.atomic
@@ -214,7 +214,7 @@ class Spline:
         >>> spline.sample_spacing(2.0).round(9).tolist()
         [[0.0, 0.0], [2.0, 0.0], [3.0, 1.0], [3.0, 3.0], [3.0, 4.0]]
         """
-        from spline_cli.sampling.resample import by_spacing
+        from spline_cli.sampling.spacing import by_spacing
 
         d = _positive(d, "d")
         with np.errstate(all="ignore"):
@@ -251,7 +251,7 @@ class Spline:
         >>> len(coarse) < len(fine)
         True
         """
-        from spline_cli.sampling.resample import by_tolerance
+        from spline_cli.sampling.tolerance import by_tolerance
 
         e = _positive(e, "e")
         with np.errstate(all="ignore"):

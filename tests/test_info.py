@@ -332,6 +332,27 @@ def test_the_convex_hull_check_agrees_with_scipy(dims):
         assert inspect.inside_convex_hull(point[None, :], control, 1e-12) == expected
 
 
+def test_the_hull_read_in_blocks_is_the_hull_of_the_distinct_points():
+    """Andrew's chain reads the sorted points a block at a time and skips
+    repeats: the vertices are scipy's, whatever the block size."""
+    from spline_cli.analysis.hull import HullCheck, convex_hull_2d
+
+    rng = np.random.default_rng(4)
+    points = np.round(rng.normal(size=(400, 2)), 1)  # many repeated points
+    expected = points[ConvexHull(points).vertices]
+    for block in (1, 3, 1 << 16):
+        hull = convex_hull_2d(points, block=block)
+        assert sorted(map(tuple, hull.tolist())) == sorted(map(tuple, expected.tolist()))
+    assert convex_hull_2d(np.array([[1.0, 2.0]] * 5), block=2).tolist() == [[1.0, 2.0]]
+    # samples in blocks: the verdict of all of them at once
+    samples = rng.normal(size=(3000, 2))
+    for tolerance in (1e-12, 0.5, 3.0):
+        check = HullCheck(points)
+        for part in np.array_split(samples, 7):
+            check.add(part)
+        assert check.inside(tolerance) == inspect.inside_convex_hull(samples, points, tolerance)
+
+
 def test_a_sample_outside_the_hull_is_reported():
     square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     assert inspect.inside_convex_hull(np.array([[0.5, 0.5], [1.0, 1.0]]), square, 1e-12)
@@ -447,3 +468,89 @@ def test_bad_options_are_usage_errors(tmp_path, option):
     path = tmp_path / "pts.csv"
     path.write_text(csv_text(ZIGZAG))
     run("info", str(path), *option, code=2)
+
+
+# ---------------------------------------------------------------- streaming in chunks
+
+
+def _reports(points: np.ndarray, chunk: int, *options: str) -> tuple[str, bytes]:
+    """The text and JSON reports of ``info`` on ``points``, measured ``chunk`` segments at a time."""
+    import io
+
+    from spline_cli.pipeline.convert import ConvertOptions
+
+    convert_options = ConvertOptions()
+    convert_options.settings.update(zip(options[::2], options[1::2], strict=True))
+    curves = [ControlCurve(points, source="walk.csv")]
+    text = "".join(inspect.format_text(report)
+                   for report in inspect.inspect_curves(curves, convert_options, chunk_segments=chunk))
+    stream = io.BytesIO()
+    inspect.write_json(stream, inspect.inspect_curves(curves, convert_options, groups=False, chunk_segments=chunk))
+    return text, stream.getvalue()
+
+
+WALK = np.cumsum(np.random.default_rng(11).normal(size=(10_000, 2)), axis=0)
+
+
+@pytest.mark.parametrize("options", [
+    ("type", "cardinal", "ends", "clamped"),
+    ("type", "catmull-rom", "ends", "closed", "alpha", 0.5),  # uneven knots, a closing joint
+    ("type", "bspline", "ends", "closed", "samples", 4),  # the convex hull check
+])
+def test_the_report_does_not_depend_on_the_chunk_size(options):
+    """About 10,000 segments in chunks of 1,000 and of 4,096 (the arc length
+    is measured on its own blocks of 4,096 either way): the same bytes, and
+    the same values as measuring the whole built curve at once."""
+    text, document = _reports(WALK, 4096, *options)
+    assert _reports(WALK, 1000, *options) == (text, document)
+    report = json.loads(document)["curves"][0]
+    settings = dict(zip(options[::2], options[1::2], strict=True))
+    curve = build(ControlCurve(WALK), CurveSpec(settings["type"], settings["ends"], alpha=settings.get("alpha", 0.5)))
+    assert report["segments"] == curve.segment_count > 9_000
+    low, high = curve.bounding_box()
+    assert report["bounding_box"] == {"min": low.tolist(), "max": high.tolist()}
+    length = curve.arc_length()
+    assert (report["arc_length"], report["arc_length_error"]) == (length.total, length.error)
+    joints = inspect.continuity(curve, WALK)
+    assert len(report["continuity"]["joints"]) == len(joints) == report["segments"] - (not curve.closed)
+    for found, joint in zip(report["continuity"]["joints"], joints, strict=True):
+        assert (found["joint"], found["t"], found["order"], found["g1"]) == (joint.index, joint.t, joint.order,
+                                                                              joint.g1)
+        assert list(found["jumps"].values()) == list(joint.jumps)
+    assert report["continuity"]["joints"][-1]["closing"] == curve.closed
+
+
+def test_text_groups_of_joints_span_chunks():
+    """A linear curve whose verdicts change at and across chunk boundaries:
+    the groups (and their largest jumps) come out the same for any chunk size."""
+    x = np.arange(3000.0)
+    points = np.c_[x, np.where((x // 5) % 3 == 0, 0.0, x % 2)]
+    reports = {chunk: _reports(points, chunk, "type", "linear") for chunk in (1, 7, 64, 4096)}
+    assert len(set(reports.values())) == 1
+    text = reports[4096][0]
+    assert text.count("\n    joint") > 100
+
+
+def test_the_json_report_is_the_documents_one_dump(tmp_path):
+    """The streamed JSON is byte for byte orjson's dump of the whole document,
+    for several curves, one without joints."""
+    import orjson
+
+    text = "x,y\n0,0\n1,1\n\n" + "".join(f"{x!r},{y!r}\n" for x, y in WALK[:300].tolist())
+    path = tmp_path / "two.csv"
+    path.write_text(text)
+    streamed = run("info", str(path), "--json", "--type", "linear").stdout_bytes
+    document = orjson.loads(streamed)
+    assert len(document["curves"]) == 2 and document["curves"][0]["continuity"]["joints"] == []
+    assert orjson.dumps(document, option=orjson.OPT_INDENT_2) + b"\n" == streamed
+
+
+def test_a_bad_later_curve_stops_the_report_before_anything_is_written(tmp_path):
+    """Every curve is measured before the (streamed) report starts."""
+    curves = [{"id": "good", "points": ZIGZAG}, {"id": "bad", "points": ZIGZAG, "type": "polynomial", "ends": "closed"}]
+    path = tmp_path / "pts.json"
+    path.write_text(json.dumps({"curves": curves}))
+    for options in ((), ("--json",)):
+        result = run("info", str(path), *options, code=1)
+        assert result.stdout == ""
+        assert "curve 'bad': polynomial cannot be closed" in result.stderr

@@ -18,7 +18,8 @@ from spline_cli.cli.app import cli
 from spline_cli.curves.plan import CurveSpec, build
 from spline_cli.model.control import ControlCurve
 from spline_cli.readers.table import parse_csv
-from spline_cli.sampling.resample import by_spacing, by_tolerance, spacing_parameters
+from spline_cli.sampling.spacing import by_spacing, spacing_parameters
+from spline_cli.sampling.tolerance import by_tolerance
 from spline_cli.sampling.uniform import sample
 
 RNG = np.random.default_rng(60)

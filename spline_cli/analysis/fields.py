@@ -42,7 +42,7 @@ import numpy as np
 from spline_cli.common.fields import coordinate_index, value_fields
 from spline_cli.model.curve import ARC_BLOCK
 from spline_cli.model.lengths import LengthTable
-from spline_cli.model.numerics import check_finite, curvature_from, norms
+from spline_cli.model.numerics import check_finite, curvature_from, exact_sum, norms
 
 #: Segments whose lengths are measured together: the model's arc-length blocks.
 LENGTH_BLOCK = ARC_BLOCK
@@ -78,7 +78,7 @@ class ArcLengths:
             starts = self.start + np.concatenate([[0.0], np.cumsum(lengths)])
             self.lengths.append(lengths)
             if stop == self.plan.segment_count:  # the end: exactly the curve's arc length (as info)
-                starts[-1] = math.fsum(np.concatenate(self.lengths).tolist())
+                starts[-1] = exact_sum(np.concatenate(self.lengths))
             self.start = self.start + math.fsum(lengths.tolist())
             # blocks are measured in order, each once
             self.blocks = {index: (starts, table)}
@@ -176,26 +176,15 @@ class FieldColumns:
         return values
 
 
-def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int | None,
-                 coordinates: Callable[[], Iterable[np.ndarray]],
-                 parameters: tuple[np.ndarray, np.ndarray] | None = None) -> Callable[[], Iterator[np.ndarray]]:
-    """A factory of blocks (rows, value fields) for one curve.
-
-    coordinates: the factory of the curve's coordinate blocks as written
-    without --fields (the S*N+1 rule in chunks of whole segments, then the
-    end point); parameters: (segment, u) of every sample when the samples
-    came from --spacing / --tolerance (one block), else None.
-    """
+def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int,
+                 coordinates: Callable[[], Iterable[np.ndarray]]) -> Callable[[], Iterator[np.ndarray]]:
+    """A factory of blocks (rows, value fields) for one curve sampled by the
+    S*N+1 rule: ``coordinates`` is the factory of its coordinate blocks as
+    written without --fields (chunks of whole segments, then the end point)."""
 
     def blocks() -> Iterator[np.ndarray]:
         columns = FieldColumns(curve_plan, fields, samples_per_segment)
         total = curve_plan.segment_count
-        if parameters is not None:
-            segment, u = parameters
-            (points,) = list(coordinates())
-            # every segment is measured for t, even those without a sample
-            yield _resampled_block(columns, points, segment, u, total)
-            return
         n = samples_per_segment
         done = 0
         for points in coordinates():
@@ -213,12 +202,22 @@ def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int |
     return blocks
 
 
-def _resampled_block(columns: FieldColumns, points: np.ndarray, segment: np.ndarray, u: np.ndarray,
-                     total: int) -> np.ndarray:
-    parts = []
-    for first in range(0, total, LENGTH_BLOCK):
-        stop = min(total, first + LENGTH_BLOCK)
-        rows = (segment >= first) & (segment < stop)
-        parts.append(columns.block(points[rows], segment[rows], u[rows], first, stop))
-    return np.concatenate(parts)
+def streamed_field_blocks(curve_plan, fields: tuple[str, ...],
+                          stream: Callable[[], Iterable[tuple[np.ndarray, np.ndarray, np.ndarray, int, int]]]
+                          ) -> Callable[[], Iterator[np.ndarray]]:
+    """A factory of blocks (rows, value fields) for samples that come in
+    blocks (points, segment, u, first, stop) -- each on segments
+    first..stop-1, the blocks in order and covering every segment, the end
+    point (u = 1 of the last segment) last -- as --spacing and --tolerance
+    write them."""
 
+    def blocks() -> Iterator[np.ndarray]:
+        columns = FieldColumns(curve_plan, fields, None)
+        done = 0  # segments measured so far
+        for points, segment, u, first, stop in stream():
+            if first < done:  # the end point, on the last segment again: t from its start
+                columns.offset = columns.last_start
+            yield columns.block(points, segment, u, first, stop)
+            done = stop
+
+    return blocks

@@ -80,17 +80,16 @@ def info(ctx: click.Context, inputs, settings, input_format, as_json, tolerance,
     The curve options are convert's (see spline-cli convert --help).
     """
     with exit_codes(debug):
-        import orjson
-
-        from spline_cli.analysis.info import format_text, inspect_curves, to_dict
+        from spline_cli.analysis.info import format_text, inspect_curves, write_json
         from spline_cli.pipeline.convert import ConvertOptions, read_all
 
         options = ConvertOptions(settings=settings, explicit=explicit_settings(ctx), max_samples=max_samples)
         curves = read_all(list(inputs) or ["-"], input_format, options, warner(quiet))
-        reports = inspect_curves(curves, options, tolerance)
+        # Every curve is measured (and every error raised) before anything is
+        # written; the JSON joints are measured again as they are written.
+        reports = inspect_curves(curves, options, tolerance, groups=not as_json)
         if as_json:
-            document = {"curves": [to_dict(report) for report in reports]}
-            sys.stdout.buffer.write(orjson.dumps(document, option=orjson.OPT_INDENT_2) + b"\n")
+            write_json(sys.stdout.buffer, reports)
             sys.stdout.buffer.flush()
         else:
             click.echo("\n".join(format_text(report) for report in reports), nl=False)

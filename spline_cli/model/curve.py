@@ -22,13 +22,12 @@ Arrays: ``segment`` and ``u`` are paired (m,) arrays; values are (m, dims).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from spline_cli.model.lengths import RTOL, LengthTable
-from spline_cli.model.numerics import curvature_from, norms
+from spline_cli.model.numerics import curvature_from, exact_sum, norms
 
 #: Segments measured at a time (flat memory; results do not depend on it).
 ARC_BLOCK = 4096
@@ -151,7 +150,7 @@ class Curve:
             table = LengthTable(self if (first, stop) == (0, total) else self.segments(first, stop), rtol)
             lengths[first:stop], errors[first:stop] = table.lengths, table.error
             used += table.intervals
-        return ArcLength(math.fsum(lengths.tolist()), lengths, math.fsum(errors.tolist()), used)
+        return ArcLength(exact_sum(lengths), lengths, exact_sum(errors), used)
 
     def segments(self, first: int, stop: int) -> Curve:
         """Segments first..stop-1 as a curve of their own."""

@@ -88,6 +88,13 @@ def check_finite(values: np.ndarray) -> None:
         raise overflow()
 
 
+def exact_sum(values: np.ndarray, block: int = 1 << 14) -> float:
+    """The correctly rounded sum of an array (math.fsum), a block of floats
+    at a time: no Python float per element held at once."""
+    return math.fsum(value for first in range(0, values.shape[0], block)
+                     for value in values[first : first + block].tolist())
+
+
 class RunningSum:
     """An exact running sum of floats (Shewchuk's partials, as math.fsum)."""
 

@@ -35,8 +35,10 @@ from spline_cli.writers.svg import write_svg
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
 #: the output streams in flat memory, but a billion rows fill a disk.
 MAX_SAMPLES_DEFAULT = 1_000_000_000
-#: Curves with at most this many samples are sampled before writing starts.
+#: Curves with at most this many samples are sampled before writing starts
+#: (--spacing and --tolerance: with at most this many segments).
 EAGER_SAMPLES = 1 << 20
+EAGER_STREAMED_SEGMENTS = 1 << 14
 
 
 @dataclass
@@ -53,7 +55,7 @@ class ConvertOptions:
     svg: SvgOptions = field(default_factory=SvgOptions)
     max_samples: int = MAX_SAMPLES_DEFAULT
     chunk_segments: int = CHUNK_SEGMENTS
-    #: --spacing D / --tolerance E (spline_cli.resample) instead of the S*N+1 rule.
+    #: --spacing D / --tolerance E (spline_cli.sampling.spacing, .tolerance) instead of the S*N+1 rule.
     spacing: float | None = None
     tolerance: float | None = None
     #: --fields: the columns / keys of CSV and JSON output (spline_cli.fields); None: the coordinates.
@@ -91,20 +93,9 @@ def sample_curves(
         try:
             spec, samples = resolve(curve, options)
             curve_plan = plan(curve, spec)
-            resampled = parameters = None
-            if options.spacing is not None or options.tolerance is not None:
-                from spline_cli.sampling.resample import (
-                    resample_with_parameters,  # only then: it needs inspect's arc length
-                )
-
-                resampled, *parameters = resample_with_parameters(curve_plan, options.spacing, options.tolerance,
-                                                                  options.max_samples)
-            total = curve_plan.segment_count * samples + 1 if resampled is None else len(resampled)
-            if total > options.max_samples:
-                raise DataError(
-                    f"{total:,} samples would be written ({curve_plan.segment_count:,} segments x {samples});"
-                    f" raise --max-samples to allow it"
-                )
+            points, stream, total = _sampling(curve_plan, options, samples)
+            if stream is not None:
+                samples = None  # not the S*N+1 rule
             if spec.curve_type == "polynomial" and len(curve.points) > POLYNOMIAL_WARN_POINTS:
                 degree = len(curve.points) - 1
                 warn(
@@ -112,18 +103,20 @@ def sample_curves(
                     " oscillates wildly between the points (the lecture's argument for splines);"
                     " consider --type cardinal"
                 )
-            blocks = _locate(curve, context, partial(sample_blocks, curve_plan, samples, options.chunk_segments))
-            if resampled is not None:
-                blocks, samples = _already_sampled(resampled), None
+            blocks = _locate(curve, context, points)
             if options.fields is not None:  # the chosen columns, along the coordinates
-                from spline_cli.analysis.fields import field_blocks
+                from spline_cli.analysis.fields import field_blocks, streamed_field_blocks
                 from spline_cli.common.fields import check_fields
 
                 check_fields(options.fields, curve.dims)
-                blocks = _locate(curve, context, field_blocks(curve_plan, options.fields, samples, blocks,
-                                                              parameters))
-            if total <= EAGER_SAMPLES and (resampled is None or options.fields is not None):
-                blocks = _already_sampled(np.concatenate(list(blocks())))
+                columns = (field_blocks(curve_plan, options.fields, samples, blocks) if stream is None
+                           else streamed_field_blocks(curve_plan, options.fields, stream))
+                blocks = _locate(curve, context, columns)
+            if total is None and stream is not None and curve_plan.segment_count <= EAGER_STREAMED_SEGMENTS:
+                total = -1  # a short curve: sampled now, so that its errors come before any output
+            if total is not None and total <= EAGER_SAMPLES:
+                sampled_now = np.concatenate(list(blocks()))
+                blocks, total = _already_sampled(sampled_now), sampled_now.shape[0] if total < 0 else total
         except DataError as error:
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
@@ -137,6 +130,36 @@ def sample_curves(
             source=curves[0].source,
         )
     return sampled
+
+
+def _sampling(curve_plan, options: ConvertOptions, samples: int):
+    """How one curve is sampled: (a factory of blocks of points, a factory of
+    blocks (points, segment, u, first, stop) for --fields or None for the
+    S*N+1 rule, the sample count or None if it is found while written).
+    The count, or an estimate that bounds it, is checked now."""
+    if options.spacing is not None:
+        from spline_cli.sampling.spacing import spacing_sampling
+
+        spaced = spacing_sampling(curve_plan, options.spacing, options.max_samples)
+        return partial(_points_of, spaced.blocks), spaced.blocks, None
+    if options.tolerance is not None:
+        from spline_cli.sampling.tolerance import tolerance_sampling
+
+        # the estimated count is checked now; a long curve is searched while it is written
+        streamed = tolerance_sampling(curve_plan, options.tolerance, options.max_samples, options.chunk_segments,
+                                      EAGER_SAMPLES)
+        return streamed.blocks, streamed.stream, streamed.count
+    total = curve_plan.segment_count * samples + 1
+    if total > options.max_samples:
+        raise DataError(f"{total:,} samples would be written ({curve_plan.segment_count:,} segments x {samples});"
+                        " raise --max-samples to allow it")
+    return partial(sample_blocks, curve_plan, samples, options.chunk_segments), None, total
+
+
+def _points_of(stream) -> Iterator[np.ndarray]:
+    """The points of blocks (points, segment, u, first, stop)."""
+    for points, *_ in stream():
+        yield points
 
 
 def _already_sampled(points: np.ndarray):
