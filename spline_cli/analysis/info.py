@@ -51,9 +51,11 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.analysis.hull import HullCheck, convex_hull_2d, extent, inside_convex_hull
+from spline_cli.common import names
 from spline_cli.common.errors import DataError
+from spline_cli.common.names import CONTINUITY_TOLERANCE
 from spline_cli.model.control import ControlCurve
-from spline_cli.model.curve import ArcLength, Curve
+from spline_cli.model.curve import ARC_BLOCK, ArcLength, Curve
 from spline_cli.model.numerics import check_finite, norms
 
 __all__ = [
@@ -62,16 +64,16 @@ __all__ = [
 ]
 
 #: Relative tolerance of the continuity and convex hull verdicts.
-DEFAULT_TOLERANCE = 1e-9
+DEFAULT_TOLERANCE = CONTINUITY_TOLERANCE
 #: Highest derivative order the continuity check measures (the lecture's C2).
 MAX_ORDER = 2
 #: Units in the last place allowed on top of the relative tolerance.
 ULPS = 64
 #: Segments measured at a time (the report does not depend on it).
-CHUNK_SEGMENTS = 4096
+CHUNK_SEGMENTS = names.CHUNK_SEGMENTS
 #: Curves of up to this many segments are built whole for ``Curve.arc_length``
 #: (longer ones are measured on its own blocks of segments, built one at a time).
-ARC_LENGTH_BLOCK = 4096
+ARC_LENGTH_BLOCK = ARC_BLOCK
 _EPS = float(np.finfo(float).eps)
 
 

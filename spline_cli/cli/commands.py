@@ -14,6 +14,7 @@ import click
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import curve_options, explicit_settings
 from spline_cli.cli.params import FiniteFloat, exit_codes, warner
+from spline_cli.common.names import CONTINUITY_TOLERANCE, INFO_MAX_SAMPLES
 
 EXIT_DIFFERENT = 1
 
@@ -60,9 +61,9 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
 @click.option("--json", "as_json", is_flag=True, help="Write the report as JSON (for machines).")
-@click.option("--tolerance", type=FiniteFloat(0.0), default=1e-9, show_default=True,
+@click.option("--tolerance", type=FiniteFloat(0.0), default=CONTINUITY_TOLERANCE, show_default=True,
               help="Relative tolerance of the continuity and convex hull verdicts.")
-@click.option("--max-samples", type=click.IntRange(min=1), default=100_000_000, show_default=True,
+@click.option("--max-samples", type=click.IntRange(min=1), default=INFO_MAX_SAMPLES, show_default=True,
               help="Refuse a B-spline whose convex hull check would take more samples than this.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")

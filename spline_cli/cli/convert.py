@@ -13,7 +13,7 @@ import click
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import curve_options, explicit_settings, sampling_options, svg_options
 from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
-from spline_cli.common.names import OUTPUT_FORMATS
+from spline_cli.common.names import CHUNK_SEGMENTS, MAX_SAMPLES, OUTPUT_FORMATS
 from spline_cli.common.registry import TYPES
 
 if TYPE_CHECKING:  # numpy: imported once a command runs
@@ -77,9 +77,9 @@ Options given on the command line win over a JSON curve's own options.
               help="CSV/JSON: the columns (keys) to write, comma-separated: the parameters, the coordinates,"
                    " derivatives with respect to t, speed, curvature and arc length s (default: the"
                    " coordinates; see the README).")
-@click.option("--max-samples", type=click.IntRange(min=1), default=1_000_000_000, show_default=True,
+@click.option("--max-samples", type=click.IntRange(min=1), default=MAX_SAMPLES, show_default=True,
               help="Refuse a curve that would give more samples than this.")
-@click.option("--chunk-segments", type=click.IntRange(min=1), default=4096, hidden=True,
+@click.option("--chunk-segments", type=click.IntRange(min=1), default=CHUNK_SEGMENTS, hidden=True,
               help="Segments evaluated and written at a time (output does not depend on it).")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings (nor a progress bar).")
 @click.option("--progress/--no-progress", "show_progress", default=None,

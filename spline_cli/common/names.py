@@ -12,6 +12,15 @@ from types import MappingProxyType
 #: read-only: ``dict(DEFAULTS)`` is a copy to change.
 DEFAULTS = MappingProxyType({"type": "cardinal", "ends": "clamped", "tension": 0.0, "alpha": 0.5, "samples": 16})
 
+#: The limits and sizes whose defaults the command line shows: the most
+#: samples convert writes per curve (a billion rows fill a disk) and info
+#: checks against the convex hull, segments built and written at a time
+#: (the output never depends on it), and info's relative tolerance.
+MAX_SAMPLES = 1_000_000_000
+INFO_MAX_SAMPLES = 100_000_000
+CHUNK_SEGMENTS = 4096
+CONTINUITY_TOLERANCE = 1e-9
+
 END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 INPUT_FORMATS = ("csv", "json", "svg", "geojson")
 OUTPUT_FORMATS = ("csv", "svg", "json")

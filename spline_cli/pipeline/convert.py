@@ -19,7 +19,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import DEFAULTS
+from spline_cli.common.names import DEFAULTS, MAX_SAMPLES
 from spline_cli.curves.plan import CurveSpec, plan
 from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
 from spline_cli.curves.settings import resolve as resolve_settings
@@ -34,7 +34,7 @@ from spline_cli.writers.svg import write_svg
 
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
 #: the output streams in flat memory, but a billion rows fill a disk.
-MAX_SAMPLES_DEFAULT = 1_000_000_000
+MAX_SAMPLES_DEFAULT = MAX_SAMPLES
 #: Curves with at most this many samples are sampled before writing starts
 #: (--spacing and --tolerance: with at most this many segments).
 EAGER_SAMPLES = 1 << 20

@@ -9,12 +9,13 @@ from typing import Any
 
 import numpy as np
 
+from spline_cli.common import names
 from spline_cli.model.curve import Curve
 from spline_cli.model.numerics import check_finite
 
 #: Segments evaluated and written at a time: small enough for flat memory,
 #: large enough that numpy's per-call overhead vanishes.
-CHUNK_SEGMENTS = 4096
+CHUNK_SEGMENTS = names.CHUNK_SEGMENTS
 
 
 def sample_count(curve: Curve, samples_per_segment: int) -> int:

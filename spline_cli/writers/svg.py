@@ -28,6 +28,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.common.errors import DataError
+from spline_cli.common.names import DEFAULTS
 from spline_cli.writers import overlays
 from spline_cli.writers.numbers import format_number, format_rows, prepare
 from spline_cli.writers.sampled import SampledCurve, SvgOptions
@@ -197,7 +198,7 @@ def _format_combs(text: _PointText, curves: list[SampledCurve]) -> list[tuple[in
     x0, y0, x1, y1 = text.bounds()
     extent = max(x1 - x0, y1 - y0)
     drawn = [curve for curve in curves if curve.plan is not None]
-    density = {id(curve): curve.samples_per_segment or 16 for curve in drawn}
+    density = {id(curve): curve.samples_per_segment or DEFAULTS["samples"] for curve in drawn}
     largest = max((overlays.largest_curvature(curve.plan, density[id(curve)]) for curve in drawn), default=0.0)
     scale = overlays.comb_scale(largest, extent if np.isfinite(extent) else 0.0)
     comb = []
