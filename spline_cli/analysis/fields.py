@@ -46,6 +46,8 @@ from spline_cli.model.numerics import check_finite, curvature_from, exact_sum, n
 
 #: Segments whose lengths are measured together: the model's arc-length blocks.
 LENGTH_BLOCK = ARC_BLOCK
+#: Values handed to a writer at a time (a chunk of 4096 segments of x, y at N = 16).
+WRITE_VALUES = 1 << 17
 
 
 # ---------------------------------------------------------------- arc length
@@ -176,6 +178,14 @@ class FieldColumns:
         return values
 
 
+def in_rows(values: np.ndarray) -> Iterator[np.ndarray]:
+    """A block of many columns as blocks of at most WRITE_VALUES values, so
+    the writers' text stays as small as without --fields."""
+    rows = max(1, WRITE_VALUES // max(1, values.shape[1]))
+    for first in range(0, values.shape[0], rows):
+        yield values[first : first + rows]
+
+
 def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int,
                  coordinates: Callable[[], Iterable[np.ndarray]]) -> Callable[[], Iterator[np.ndarray]]:
     """A factory of blocks (rows, value fields) for one curve sampled by the
@@ -197,7 +207,7 @@ def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int,
                 segment, step = first + index // n, index % n
                 u = step / n
                 done += points.shape[0] // n
-            yield columns.block(points, segment, u, first, int(segment[-1]) + 1, step)
+            yield from in_rows(columns.block(points, segment, u, first, int(segment[-1]) + 1, step))
 
     return blocks
 
@@ -217,7 +227,7 @@ def streamed_field_blocks(curve_plan, fields: tuple[str, ...],
         for points, segment, u, first, stop in stream():
             if first < done:  # the end point, on the last segment again: t from its start
                 columns.offset = columns.last_start
-            yield columns.block(points, segment, u, first, stop)
+            yield from in_rows(columns.block(points, segment, u, first, stop))
             done = stop
 
     return blocks

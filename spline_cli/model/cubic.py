@@ -11,6 +11,9 @@ import numpy as np
 from spline_cli.model.curve import Curve
 from spline_cli.model.numerics import norms
 
+#: Segments of a speed row evaluated at a time (temporaries of 64 kB, in the cache).
+SPEED_COLUMNS = 8192
+
 
 @dataclass
 class PiecewiseCubic(Curve):
@@ -91,29 +94,33 @@ class PiecewiseCubic(Curve):
 
         Horner on each coordinate separately, the squares added in coordinate
         order: the same operations as norms(evaluate_grid(..., 1)), but with
-        numpy's inner loops running along the segments.  Where the plain sum
+        numpy's inner loops running along the segments, SPEED_COLUMNS at a
+        time so that the temporaries stay in the cache.  Where the plain sum
         of squares leaves the safe range, the overflow-safe norm redoes it.
         """
-        coeffs = self.coeffs[segment]  # (m, 4, D)
-        slopes = [(3.0 * coeffs[:, 0, axis], 2.0 * coeffs[:, 1, axis], coeffs[:, 2, axis])
-                  for axis in range(coeffs.shape[2])]
         speed = np.empty(u.shape)
-        for at, out in zip(u, speed, strict=True):
-            for axis, (a, b, c) in enumerate(slopes):
-                velocity = a * at
-                velocity += b
-                velocity *= at
-                velocity += c
-                velocity *= velocity
-                if axis == 0:
-                    out[...] = velocity
-                else:
-                    out += velocity
-            np.sqrt(out, out=out)
+        for first in range(0, u.shape[1], SPEED_COLUMNS):
+            columns = slice(first, first + SPEED_COLUMNS)
+            coeffs = self.coeffs[segment[columns]]  # (w, 4, D)
+            slopes = [(3.0 * coeffs[:, 0, axis], 2.0 * coeffs[:, 1, axis], coeffs[:, 2, axis])
+                      for axis in range(coeffs.shape[2])]
+            velocity = np.empty(coeffs.shape[0])
+            for at, out in zip(u[:, columns], speed[:, columns], strict=True):
+                for axis, (a, b, c) in enumerate(slopes):
+                    np.multiply(a, at, out=velocity)
+                    velocity += b
+                    velocity *= at
+                    velocity += c
+                    if axis == 0:
+                        np.multiply(velocity, velocity, out=out)
+                    else:
+                        velocity *= velocity
+                        out += velocity
+                np.sqrt(out, out=out)
         unsafe = ~((speed > 1e-150) & (speed < 1e150))
         if unsafe.any():
             columns = np.flatnonzero(unsafe.any(axis=0))
-            speed[:, columns] = norms(horner(coeffs[columns][:, None], u[:, columns].T[..., None], 1)).T
+            speed[:, columns] = norms(horner(self.coeffs[segment[columns]][:, None], u[:, columns].T[..., None], 1)).T
         return speed
 
     def is_finite(self) -> bool:
