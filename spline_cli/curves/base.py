@@ -18,7 +18,7 @@ offsets (1e15 + small wiggles) keep their small details.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -26,6 +26,9 @@ import numpy as np
 from spline_cli.common.names import DEFAULTS
 from spline_cli.model.basis import apply_basis
 from spline_cli.model.cubic import PiecewiseCubic, horner
+
+#: Pieces a plan keeps after building them (see LocalPlan.piece).
+RECENT_PIECES = 2
 
 
 @dataclass(frozen=True)
@@ -161,11 +164,22 @@ class LocalPlan:
     segments: Callable
     segment_count: int
     closed: bool
+    #: The last pieces built: the writer, --fields and the arc lengths ask
+    #: for the same chunk one after the other (pieces are never modified).
+    _recent: dict = field(default_factory=dict, repr=False, compare=False)
 
     def piece(self, first: int, stop: int) -> PiecewiseCubic:
         """Segments first..stop-1 as a curve of their own (breaks relative to
         segment ``first``); its end point is exactly where segment ``stop``
         starts, or the curve's end point."""
+        key = (first, stop)
+        if key not in self._recent:
+            if len(self._recent) >= RECENT_PIECES:
+                del self._recent[next(iter(self._recent))]
+            self._recent[key] = self._build_piece(first, stop)
+        return self._recent[key]
+
+    def _build_piece(self, first: int, stop: int) -> PiecewiseCubic:
         coeffs, intervals = self.coefficients(first, stop)
         breaks = np.cumsum(np.concatenate([[0.0], intervals]))
         if stop == self.segment_count:
