@@ -498,3 +498,21 @@ def test_geojson_polygon_as_closed_cardinal_passes_through_every_vertex(tmp_path
     (curve,) = read_curves(str(out))
     np.testing.assert_array_equal(curve.points[::4], [[0, 0], [4, 0], [4, 3], [0, 3], [0, 0]])
     assert not math.isclose(curve.points[2][1], 0.0)  # a curve, not the polygon's edge
+
+
+@pytest.mark.parametrize("document", [
+    '{"type": []}',
+    '{"type": {"a": 1}}',
+    '{"type": "Feature", "geometry": {"type": [1]}}',
+    '{"type": "FeatureCollection", "features": [{"type": "Feature", "geometry": {"type": {"a": 1}}}]}',
+])
+@pytest.mark.parametrize("fmt", ["json", "geojson"])
+def test_a_type_that_is_not_a_string_is_a_data_error_not_a_crash(document, fmt):
+    from click.testing import CliRunner
+
+    from spline_cli.cli import cli
+
+    result = CliRunner().invoke(cli, ["convert", "--from", fmt], input=document)
+    assert result.exit_code == 1, result.output
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("spline-cli: error: <stdin>")

@@ -77,7 +77,7 @@ def parse_json(data: bytes | str, warn: Warn = no_warning) -> list[ControlCurve]
 
 def _is_geojson(document: Any) -> bool:
     return (isinstance(document, dict) and "points" not in document and "curves" not in document
-            and document.get("type") in shapes.GEOJSON_TYPES)
+            and shapes.geojson_type(document) in shapes.GEOJSON_TYPES)
 
 
 def _marked(curves: list[ControlCurve], name: str) -> list[ControlCurve]:

@@ -353,10 +353,17 @@ def _apply(transform: tuple[float, ...], points: np.ndarray, where: _Element) ->
 # ---------------------------------------------------------------- GeoJSON
 
 
+def geojson_type(member: Any) -> str | None:
+    """The "type" of a GeoJSON member, if it is an object whose type is a
+    string (a list or an object there is not a type, and is not hashable)."""
+    kind = member.get("type") if isinstance(member, dict) else None
+    return kind if isinstance(kind, str) else None
+
+
 def parse_geojson(data: bytes, warn: Warn) -> list[ControlCurve]:
     """The curves of a GeoJSON text."""
     document = load_json(data)
-    if not isinstance(document, dict) or document.get("type") not in GEOJSON_TYPES:
+    if geojson_type(document) not in GEOJSON_TYPES:
         raise DataError("expected a GeoJSON object with \"type\": FeatureCollection, Feature, LineString,"
                         " MultiLineString, Polygon or MultiPolygon")
     return geojson_curves(document, warn)
@@ -421,7 +428,7 @@ def _named(lines: list[tuple[np.ndarray, bool]], base_id: Any) -> list[ControlCu
 def _geometry_lines(geometry: Any, where: str, warn: Warn) -> list[tuple[np.ndarray, bool]]:
     """((n, dims) positions, closed) for each line or ring of a geometry."""
     label = where or "geometry"
-    if not isinstance(geometry, dict) or geometry.get("type") not in GEOJSON_GEOMETRIES:
+    if geojson_type(geometry) not in GEOJSON_GEOMETRIES:
         raise DataError(f"{label}: expected a GeoJSON geometry object")
     kind = geometry["type"]
     prefix = where + "." if where else ""
