@@ -76,3 +76,25 @@ def test_too_many_samples_are_refused_before_anything_is_written():
 
 def test_the_steps_are_within_the_accuracy_of_the_inverse():
     assert SPACING_RTOL <= 1e-6
+
+
+@pytest.mark.parametrize("curve_type", ["cardinal", "polynomial"])
+def test_the_models_partial_lengths_and_their_inverse_agree_with_scipy_quad(curve_type):
+    """Curve.partial_lengths and Curve.locate_lengths, on both implementations of the protocol."""
+    points = WALK[:12] if curve_type == "polynomial" else WALK[:5000]
+    curve = plan(ControlCurve(points), CurveSpec(curve_type)).build()
+    rng = np.random.default_rng(3)
+    segment = rng.integers(0, curve.segment_count, size=30)
+    u = rng.uniform(0.0, 1.0, size=30)
+    partial = curve.partial_lengths(segment, u)
+    for k, at, got in zip(segment.tolist(), u.tolist(), partial.tolist(), strict=True):
+        expected = quad(lambda x, k=k: float(curve.speed_grid(np.array([k]), np.array([[x]]))[0, 0]), 0.0, at,
+                        epsabs=1e-13, epsrel=1e-13, limit=200)[0]
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    lengths = curve.arc_length().segments
+    starts = np.concatenate([[0.0], np.cumsum(lengths)])
+    order = np.argsort(starts[segment] + partial)
+    targets = (starts[segment] + partial)[order]
+    found_segment, found_u = curve.locate_lengths(targets, lengths, 1e-10)
+    assert found_segment.tolist() == segment[order].tolist()
+    assert np.allclose(found_u, u[order], rtol=0.0, atol=1e-8)

@@ -168,6 +168,9 @@ class LocalPlan:
     #: for the same chunk one after the other (pieces are never modified).
     _recent: dict = field(default_factory=dict, repr=False, compare=False)
 
+    #: Its pieces are PiecewiseCubic (exact Bezier controls for SVG paths).
+    piecewise_cubic = True
+
     def piece(self, first: int, stop: int) -> PiecewiseCubic:
         """Segments first..stop-1 as a curve of their own (breaks relative to
         segment ``first``); its end point is exactly where segment ``stop``

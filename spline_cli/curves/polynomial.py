@@ -21,6 +21,9 @@ class PolynomialPlan:
 
     polynomial: BarycentricPolynomial
 
+    #: The direct approach is one polynomial, not cubic pieces.
+    piecewise_cubic = False
+
     @property
     def segment_count(self) -> int:
         return self.polynomial.segment_count

@@ -9,9 +9,10 @@ knot interval (``steps``).  An implementation provides
 
     segment_count, dims, closed, breaks, steps(), end_point,
     evaluate(segment, u, derivative)      P_k(u) or its u-derivatives,
+    segments(first, stop)                 a run of its segments as a curve,
 
 and may override the hooks ``evaluate_grid`` (values on a grid of u per
-segment), ``speed_grid``, ``critical_points``, ``segments`` and ``is_finite`` where it knows
+segment), ``speed_grid``, ``critical_points`` and ``is_finite`` where it knows
 better (the piecewise cubic does them in closed form).  Everything else -- the
 derivatives with respect to t, curvature, bounding box, arc length (whole,
 per segment, partial) and its inverse -- is defined here once, so a consumer
@@ -153,8 +154,8 @@ class Curve:
         return ArcLength(exact_sum(lengths), lengths, exact_sum(errors), used)
 
     def segments(self, first: int, stop: int) -> Curve:
-        """Segments first..stop-1 as a curve of their own."""
-        return Restricted(self, np.arange(first, stop), np.zeros(stop - first), np.ones(stop - first))
+        """Segments first..stop-1 as a curve of their own (every implementation gives its own)."""
+        raise NotImplementedError
 
     def partial_lengths(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Arc length of segment_j from u = 0 to u_j, for each j: (len(u),).
@@ -186,30 +187,3 @@ class Curve:
             table = LengthTable(self.segments(first, stop))
             u[rows] = table.locate(segment[rows] - first, targets[rows] - starts[segment[rows]], accuracy)
         return segment, u
-
-class Restricted(Curve):
-    """Pieces [low_j, high_j] of segments segment_j of a curve, each as a
-    segment of its own over v in [0, 1] (for partial arc lengths of any curve)."""
-
-    closed = False
-
-    def __init__(self, curve: Curve, segment: np.ndarray, low: np.ndarray, high: np.ndarray) -> None:
-        self.curve, self.segment, self.low, self.high = curve, segment, low, high
-        self.segment_count = int(segment.shape[0])
-        self.dims = curve.dims
-
-    @property
-    def breaks(self) -> np.ndarray:
-        return np.arange(self.segment_count + 1, dtype=float)
-
-    @property
-    def end_point(self) -> np.ndarray:
-        last = np.array([self.segment_count - 1])
-        return self.evaluate(last, np.ones(1))[0]
-
-    def evaluate(self, piece: np.ndarray, v: np.ndarray, derivative: int = 0) -> np.ndarray:
-        piece = np.asarray(piece)
-        width = self.high[piece] - self.low[piece]
-        u = self.low[piece] + width * np.asarray(v, dtype=float)
-        values = self.curve.evaluate(self.segment[piece], u, derivative)
-        return values * (width**derivative)[:, None] if derivative else values

@@ -93,26 +93,3 @@ def exact_sum(values: np.ndarray, block: int = 1 << 14) -> float:
     at a time: no Python float per element held at once."""
     return math.fsum(value for first in range(0, values.shape[0], block)
                      for value in values[first : first + block].tolist())
-
-
-class RunningSum:
-    """An exact running sum of floats (Shewchuk's partials, as math.fsum)."""
-
-    def __init__(self) -> None:
-        self.partials: list[float] = []
-
-    def add(self, value: float) -> None:
-        kept = []
-        for partial in self.partials:
-            if abs(value) < abs(partial):
-                value, partial = partial, value
-            high = value + partial
-            low = partial - (high - value)
-            if low:
-                kept.append(low)
-            value = high
-        kept.append(value)
-        self.partials = kept
-
-    def value(self) -> float:
-        return math.fsum(self.partials)

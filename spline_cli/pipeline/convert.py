@@ -26,7 +26,7 @@ from spline_cli.curves.settings import resolve as resolve_settings
 from spline_cli.model.control import ControlCurve
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
 from spline_cli.readers.files import read_curves
-from spline_cli.sampling.uniform import CHUNK_SEGMENTS, sample_blocks
+from spline_cli.sampling.uniform import CHUNK_SEGMENTS, check_sample_count, sample_blocks
 from spline_cli.writers.csv import write_csv
 from spline_cli.writers.json import write_json
 from spline_cli.writers.sampled import SampledCurve, SvgOptions
@@ -150,9 +150,7 @@ def _sampling(curve_plan, options: ConvertOptions, samples: int):
                                       EAGER_SAMPLES)
         return streamed.blocks, streamed.stream, streamed.count
     total = curve_plan.segment_count * samples + 1
-    if total > options.max_samples:
-        raise DataError(f"{total:,} samples would be written ({curve_plan.segment_count:,} segments x {samples});"
-                        " raise --max-samples to allow it")
+    check_sample_count(total, options.max_samples, f"{curve_plan.segment_count:,} segments x {samples}")
     return partial(sample_blocks, curve_plan, samples, options.chunk_segments), None, total
 
 

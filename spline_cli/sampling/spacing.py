@@ -26,6 +26,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.model.curve import ARC_BLOCK, Curve
 from spline_cli.model.lengths import LengthTable
 from spline_cli.model.numerics import check_finite, norms, overflow
+from spline_cli.sampling.uniform import check_sample_count
 
 #: Accuracy of every step, relative to D (the README promises 1e-6).
 SPACING_RTOL = 1e-9
@@ -38,13 +39,6 @@ def target_count(total: float, spacing: float) -> int:
     below the total; a remainder shorter than REMAINDER D is not a step of
     its own (the last regular sample is dropped, the final step is D plus it)."""
     return max(1, int(np.ceil(total / spacing - REMAINDER))) if total > 0.0 else 1
-
-
-def check_count(total: float, spacing: float, max_samples: int | None) -> None:
-    count = target_count(total, spacing) + 1
-    if max_samples is not None and count > max_samples:
-        raise DataError(f"{count:,} samples would be written (arc length {total:.6g} in steps of {spacing:g});"
-                        " raise --max-samples to allow it")
 
 
 def _blocks(plan: Any) -> Iterator[tuple[int, int, Any]]:
@@ -91,7 +85,8 @@ def spacing_sampling(plan: Any, spacing: float, max_samples: int | None) -> Spac
         total = exact_length(plan)
         if not np.isfinite(total):
             raise DataError("the curve's arc length is not finite (values too large)")
-        check_count(total, spacing, max_samples)
+        check_sample_count(target_count(total, spacing) + 1, max_samples,
+                           f"arc length {total:.6g} in steps of {spacing:g}")
     return SpacingSampling(lambda: spacing_blocks(plan, spacing))
 
 

@@ -35,7 +35,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.model.cubic import PiecewiseCubic
 from spline_cli.model.curve import Curve
 from spline_cli.model.numerics import check_finite, norms, overflow
-from spline_cli.sampling.uniform import CHUNK_SEGMENTS
+from spline_cli.sampling.uniform import CHUNK_SEGMENTS, check_sample_count
 
 #: Points at which a chord's distance to the curve is measured, and the
 #: share of E kept as a margin for the maximum falling between them.
@@ -68,11 +68,6 @@ _LAST = CHORD_PROBES - 1
 #: sum of the magnitudes of the segment's coefficients (generous: the
 #: operations' own bound is below 64 eps).
 _ROUNDING = 1024.0 * np.finfo(float).eps
-
-
-def _check_count(count: int, max_samples: int | None, what: str) -> None:
-    if max_samples is not None and count > max_samples:
-        raise DataError(f"{count:,} samples would be written ({what}); raise --max-samples to allow it")
 
 
 # ---------------------------------------------------------------- the whole curve
@@ -662,7 +657,7 @@ def _search(source, tolerance: float, max_samples: int | None,
                     loaded.append(next(pieces))
                 piece = loaded[-1]
                 if pool is None:
-                    cubic = bool(getattr(piece.curve, "piecewise_cubic", False))
+                    cubic = piece.curve.piecewise_cubic
                     pool = _Pool(allowed, cubic, int(piece.curve.dims), None if cubic else source.whole())
                 stop = min(piece.stop, admitted + POOL_ROWS - pool.size, emitted + window)
                 coeffs = piece.curve.coeffs[admitted - piece.base : stop - piece.base] if pool.cubic else None
@@ -674,7 +669,7 @@ def _search(source, tolerance: float, max_samples: int | None,
                 found_segment.append(segment)
                 found_u.append(u)
                 found += segment.size
-                _check_count(total + 1 + found, max_samples, what)  # as many as found so far, at least
+                check_sample_count(total + 1 + found, max_samples, what)  # as many as found so far, at least
         # give out the pieces whose segments are all finished
         unfinished = pool.first_alive()
         if unfinished is None:

@@ -10,12 +10,19 @@ from typing import Any
 import numpy as np
 
 from spline_cli.common import names
+from spline_cli.common.errors import DataError
 from spline_cli.model.curve import Curve
 from spline_cli.model.numerics import check_finite
 
 #: Segments evaluated and written at a time: small enough for flat memory,
 #: large enough that numpy's per-call overhead vanishes.
 CHUNK_SEGMENTS = names.CHUNK_SEGMENTS
+
+
+def check_sample_count(count: int, max_samples: int | None, what: str) -> None:
+    """More samples than --max-samples is a data error, said before anything is written."""
+    if max_samples is not None and count > max_samples:
+        raise DataError(f"{count:,} samples would be written ({what}); raise --max-samples to allow it")
 
 
 def sample_count(curve: Curve, samples_per_segment: int) -> int:

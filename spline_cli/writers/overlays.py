@@ -26,7 +26,7 @@ COMB_FRACTION = 0.15
 
 def has_pieces(plan: Any) -> bool:
     """Whether the plan's curve is piecewise cubic (every type but ``polynomial``)."""
-    return plan is not None and plan.piece(0, 1).piecewise_cubic
+    return plan is not None and plan.piecewise_cubic
 
 
 # ------------------------------------------------------------- Bézier
