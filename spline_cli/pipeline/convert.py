@@ -112,11 +112,11 @@ def sample_curves(
                 columns = (field_blocks(curve_plan, options.fields, samples, blocks) if stream is None
                            else streamed_field_blocks(curve_plan, options.fields, stream))
                 blocks = _locate(curve, context, columns)
-            if total is None and stream is not None and curve_plan.segment_count <= EAGER_STREAMED_SEGMENTS:
-                total = -1  # a short curve: sampled now, so that its errors come before any output
-            if total is not None and total <= EAGER_SAMPLES:
+            # a short curve is sampled now, so that its errors come before any output
+            short = total <= EAGER_SAMPLES if total is not None else curve_plan.segment_count <= EAGER_STREAMED_SEGMENTS
+            if short:
                 sampled_now = np.concatenate(list(blocks()))
-                blocks, total = _already_sampled(sampled_now), sampled_now.shape[0] if total < 0 else total
+                blocks, total = _already_sampled(sampled_now), sampled_now.shape[0]
         except DataError as error:
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
