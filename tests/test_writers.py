@@ -14,6 +14,7 @@ import pytest
 
 from spline_cli.writers.csv import format_columns, write_csv
 from spline_cli.writers.json import write_json
+from spline_cli.writers.numbers import format_number, format_rows
 from spline_cli.writers.sampled import SampledCurve
 
 BLOCK = np.array([[0.0, 1.0, 0.5], [1.0, 2.0, 0.25]])  # segment, x, y
@@ -83,3 +84,26 @@ def test_integer_fields_are_written_without_a_decimal_point():
     assert csv_text == b"segment,x,y\n0,1.0,0.5\n1,2.0,0.25\n"
     document = json.loads(written(write_json, [curve(0, BLOCK)], fields=("segment", "x", "y")))
     assert document["curves"][0]["segment"] == [0, 1]
+
+
+# ---------------------------------------------------------------- --precision rounds as '%.*f' does
+
+
+def _near_halfway(precision: int, count: int, seed: int) -> np.ndarray:
+    """Doubles at and one ulp either side of decimal halfway points k.5 / 10^P."""
+    rng = np.random.default_rng(seed)
+    halfway = (rng.integers(-10**9, 10**9, count) + 0.5) / 10.0**precision
+    below, above = np.nextafter(halfway, -np.inf), np.nextafter(halfway, np.inf)
+    return np.concatenate([halfway, below, above, [9391.4225, 0.125, -0.125, 2.5, -2.5, 0.5]])
+
+
+@pytest.mark.parametrize("precision", range(0, 10))
+def test_precision_rounds_the_exact_value_as_python_format_does(precision):
+    values = _near_halfway(precision, 7000, seed=precision)
+    expected = [float(format(value, f".{precision}f")) for value in values.tolist()]
+    text = format_rows(values[:, None], precision).decode().split()
+    assert [float(number) for number in text] == expected
+
+
+def test_precision_three_of_the_reported_value():
+    assert format_number(9391.4225, 3) == "9391.423"  # printf '%.3f' 9391.4225

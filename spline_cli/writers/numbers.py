@@ -14,18 +14,49 @@ import orjson
 _NUMPY = orjson.OPT_SERIALIZE_NUMPY
 #: Beyond this magnitude a double has no digits left to round at 10^-precision.
 _EXACT_INTEGER = 2.0**52
+#: 2^27 + 1, Veltkamp's splitting constant for doubles.
+_SPLITTER = 134217729.0
 
 
 def round_to(values: np.ndarray, precision: int) -> np.ndarray:
-    """Round to ``precision`` digits after the decimal point.
+    """Round to ``precision`` digits after the decimal point, as ``'%.*f'``
+    rounds: the exact binary value of each double, rounded to the nearest
+    multiple of 10^-P (ties, which only exact binary halves can be, to even).
 
-    k / 10^P is correctly rounded, so the shortest text of the result has at
-    most P decimals; values too large to have such digits stay as they are.
+    The product v * 10^P is itself rounded, so rounding it can land on the
+    wrong side of a halfway point (9391.4225 is 9391.42250000000058... and
+    must give 9391.423, but the product is exactly 9391422.5, a tie that
+    np.round sends to the even 9391422).  The product's rounding error is recovered exactly
+    (Dekker's two-product, + - x only), and it decides the one case where it
+    matters: a rounded product exactly halfway between two integers.  k / 10^P
+    is then correctly rounded, so the shortest text of the result has at most
+    P decimals; values too large to have such digits stay as they are.
     """
-    factor = 10.0**precision
+    factor = 10.0**precision  # exact for every precision the CLI allows (<= 22)
     with np.errstate(over="ignore", invalid="ignore"):
-        rounded = np.round(values * factor) / factor
+        product = values * factor
+        error = _product_error(values, factor, product)
+        nearest = np.round(product)  # halves to even
+        halfway = np.abs(product - nearest) == 0.5  # exact: |product| < 2^52
+        nearest = np.where(halfway & (error > 0.0), product + 0.5, nearest)
+        nearest = np.where(halfway & (error < 0.0), product - 0.5, nearest)
+        rounded = nearest / factor
     return np.where(np.abs(values) * factor < _EXACT_INTEGER, rounded, values)
+
+
+def _product_error(a: np.ndarray, b: float, product: np.ndarray) -> np.ndarray:
+    """a * b - product exactly, for product = fl(a * b) (Dekker's two-product:
+    each factor split into two 26-bit halves whose products are exact)."""
+    a_high, a_low = _split(a)
+    b_high, b_low = _split(np.float64(b))
+    return ((a_high * b_high - product) + a_high * b_low + a_low * b_high) + a_low * b_low
+
+
+def _split(value: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """value = high + low with high holding the top 26 bits (Veltkamp)."""
+    scaled = _SPLITTER * value
+    high = scaled - (scaled - value)
+    return high, value - high
 
 
 def prepare(values: np.ndarray, precision: int | None) -> np.ndarray:
