@@ -5,7 +5,9 @@ through the end points (a doubled point would give a zero knot interval)."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+from itertools import repeat
 
 import numpy as np
 
@@ -35,15 +37,21 @@ def chord_lengths(points: np.ndarray) -> np.ndarray:
 
 
 def knot_intervals(chords: np.ndarray, alpha: float) -> np.ndarray:
-    """|p_{i+1} - p_i|^alpha.  The three alphas of docs/reference.md section 2 use correctly rounded
-    operations (sqrt is exact to IEEE; pow's last digit may vary by CPU)."""
+    """|p_{i+1} - p_i|^alpha.
+
+    The three named alphas of docs/reference.md section 2 are exact
+    operations (sqrt is correctly rounded).  Any other alpha goes through the
+    C library's pow one chord at a time, not np.power: numpy's SIMD power
+    (AVX-512) is not correctly rounded, so its last digit would depend on the
+    CPU (one Python call per control point, ~0.1 s per million).
+    """
     if alpha == 0.0:
         return np.ones_like(chords)
     if alpha == 0.5:
         return np.sqrt(chords)
     if alpha == 1.0:
         return chords.copy()
-    return chords**alpha
+    return np.fromiter(map(math.pow, chords.ravel().tolist(), repeat(alpha)), float, chords.size).reshape(chords.shape)
 
 
 def catmull_rom_segments(alpha: float) -> Callable:

@@ -64,9 +64,9 @@ def power_basis(u: np.ndarray, derivative: int = 0) -> np.ndarray:
     one = np.ones_like(u)
     zero = np.zeros_like(u)
     if derivative == 0:
-        rows = (u**3, u**2, u, one)
+        rows = (u * u * u, u * u, u, one)  # products, not np.power (see numerics)
     elif derivative == 1:
-        rows = (3.0 * u**2, 2.0 * u, one, zero)
+        rows = (3.0 * (u * u), 2.0 * u, one, zero)
     elif derivative == 2:
         rows = (6.0 * u, 2.0 * one, zero, zero)
     elif derivative == 3:

@@ -75,8 +75,11 @@ class Curve:
             return along_u
         h = self.steps()[np.asarray(segment)]
         safe = np.where(h == 0.0, 1.0, h)[:, None]
+        power = safe
+        for _ in range(order - 1):  # h^order by products: np.power's last digit depends on the CPU
+            power = power * safe
         with np.errstate(all="ignore"):
-            return np.where(h[:, None] == 0.0, 0.0, along_u / safe**order)
+            return np.where(h[:, None] == 0.0, 0.0, along_u / power)
 
     def curvature(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Curvature at (segment, u): signed in 2-D, a magnitude in 3-D and

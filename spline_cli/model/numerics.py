@@ -36,11 +36,17 @@ def norms(vectors: np.ndarray) -> np.ndarray:
 
 def sum_of_squares(vectors: np.ndarray) -> np.ndarray:
     """x_0^2 + x_1^2 + ... over the last axis, added in that order."""
-    if vectors.shape[-1] == 0:
-        return np.zeros(vectors.shape[:-1])
-    total = vectors[..., 0] * vectors[..., 0]
-    for axis in range(1, vectors.shape[-1]):
-        total = total + vectors[..., axis] * vectors[..., axis]
+    return sum_of_products(vectors, vectors)
+
+
+def sum_of_products(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """x_0 y_0 + x_1 y_1 + ... over the last axis, added in that order (no
+    BLAS, no SIMD reduction: the same digits on every CPU)."""
+    if first.shape[-1] == 0:
+        return np.zeros(first.shape[:-1])
+    total = first[..., 0] * second[..., 0]
+    for axis in range(1, first.shape[-1]):
+        total = total + first[..., axis] * second[..., axis]
     return total
 
 
@@ -70,10 +76,12 @@ def curvature_from(first: np.ndarray, second: np.ndarray) -> np.ndarray:
         elif dims == 3:
             cross = norms(np.cross(e, f))
         else:  # |e x f| by Lagrange's identity
-            ee, ff, ef = np.sum(e * e, axis=1), np.sum(f * f, axis=1), np.sum(e * f, axis=1)
+            ee, ff, ef = sum_of_squares(e), sum_of_squares(f), sum_of_products(e, f)
             cross = np.sqrt(np.maximum(ee * ff - ef * ef, 0.0))
         length = norms(e)
-        kappa = (b / np.where(a == 0.0, 1.0, a)) / np.where(a == 0.0, 1.0, a) * cross / length**3
+        # length * length * length, not length**3: np.power's SIMD paths are
+        # not correctly rounded, so their last digit depends on the CPU
+        kappa = (b / np.where(a == 0.0, 1.0, a)) / np.where(a == 0.0, 1.0, a) * cross / (length * length * length)
     return np.where(a == 0.0, 0.0, kappa)
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from spline_cli.model.numerics import check_finite, curvature_from
+from spline_cli.model.numerics import check_finite, curvature_from, norms
 from spline_cli.sampling.uniform import CHUNK_SEGMENTS
 
 #: The longest curvature tooth, as a fraction of the drawing's extent.
@@ -145,7 +145,7 @@ def comb_blocks(
     for position, velocity, kappa in _comb_chunks(plan, samples_per_segment, chunk_segments):
         base = position[:, :2]
         with np.errstate(all="ignore"):
-            speed = np.hypot(velocity[:, 0], velocity[:, 1])
+            speed = norms(velocity[:, :2])  # + x / sqrt only (np.hypot is the C library's)
             safe = np.where(speed > 0.0, speed, 1.0)
             # the left unit normal (-y', x') points to the centre where kappa > 0
             normal = np.stack([-velocity[:, 1], velocity[:, 0]], axis=1) / safe[:, None]
