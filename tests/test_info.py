@@ -27,6 +27,7 @@ from spline_cli.model.control import ControlCurve
 
 # Generic points: no three consecutive ones collinear, uneven spacing.
 from spline_cli.model.cubic import PiecewiseCubic
+from spline_cli.model.curve import ArcLength
 
 ZIGZAG = [(0.0, 0.0), (1.0, 2.0), (3.0, 1.0), (4.0, 4.0), (6.0, 0.5), (7.0, 3.0), (9.5, 2.0)]
 ENDS = ("open", "double", "clamped", "closed")
@@ -554,3 +555,59 @@ def test_a_bad_later_curve_stops_the_report_before_anything_is_written(tmp_path)
         result = run("info", str(path), *options, code=1)
         assert result.stdout == ""
         assert "curve 'bad': polynomial cannot be closed" in result.stderr
+
+
+# ---------------------------------------------------------------- figures that cannot be computed (issue 12 item 4)
+
+
+@pytest.mark.parametrize("as_json", [False, True])
+def test_info_refuses_a_curve_that_overflows_as_convert_does(as_json):
+    """x runs from 1.7e308 to -1.7e308: its extent is not a double."""
+    data = "1.7e308,0\n-1.7e308,1\n"
+    converted = run("convert", "-", "-t", "linear", stdin=data, code=1)
+    reported = run("info", "-", "-t", "linear", *(["--json"] if as_json else []), stdin=data, code=1)
+    assert reported.stdout == ""
+    assert "leaves the range of double precision" in converted.stderr
+    assert reported.stderr.strip().splitlines() == [line for line in converted.stderr.strip().splitlines()]
+
+
+def test_info_never_prints_nan_or_inf_for_a_huge_but_finite_curve():
+    for as_json in ([], ["--json"]):
+        result = CliRunner().invoke(cli, ["info", "-", "-t", "cardinal", *as_json],
+                                    input="1e307,0\n-1e307,1\n1e307,2\n")
+        assert result.exit_code in (0, 1), result.output
+        assert "nan" not in result.stdout.lower() and "inf" not in result.stdout.lower()
+
+
+def _length(total: float, error: float) -> ArcLength:
+    return ArcLength(total, np.array([total]), error, 1)
+
+
+def test_an_arc_length_within_the_total_variation_bounds_is_reported():
+    variation = np.array([3.0, 4.0])  # the length of a curve is between 4 and 7
+    assert inspect._length_failure(_length(5.0, 1e-12), variation) is None
+    assert inspect._length_failure(_length(4.0, 0.0), variation) is None  # a straight run along y
+    assert inspect._length_failure(_length(7.0, 0.0), variation) is None  # every step along one axis
+
+
+@pytest.mark.parametrize("total", [3.9, 7.1, 7.9e59])
+def test_an_arc_length_outside_the_total_variation_bounds_is_not_reported(total):
+    failure = inspect._length_failure(_length(total, 1e-12), np.array([3.0, 4.0]))
+    assert failure is not None and "outside the bounds 4 .. 7" in failure
+
+
+def test_an_arc_length_whose_quadrature_did_not_converge_is_not_reported():
+    failure = inspect._length_failure(_length(5.0, 1e-3), np.array([3.0, 4.0]))
+    assert failure is not None and "did not converge" in failure
+
+
+def test_the_total_variation_of_a_piece_is_the_sum_of_its_monotone_runs():
+    """x = t (0 .. 3), y = a cubic through 0, 1, -1, 0: one hump and one dip,
+    so y varies by the heights of its extrema, found independently on a fine grid."""
+    control = ControlCurve(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, -1.0], [3.0, 0.0]]))
+    curve = build(control, CurveSpec("natural", "clamped"))
+    _, _, variation = inspect._piece_box(curve)
+    t = np.linspace(0.0, 1.0, 200001)
+    dense = np.concatenate([curve.evaluate(np.full(t.size, k), t) for k in range(curve.segment_count)])
+    expected = np.sum(np.abs(np.diff(dense, axis=0)), axis=0)
+    assert variation == pytest.approx(expected, rel=1e-9)

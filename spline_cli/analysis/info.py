@@ -56,7 +56,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.common.names import CONTINUITY_TOLERANCE
 from spline_cli.model.control import ControlCurve
 from spline_cli.model.curve import ARC_BLOCK, ArcLength, Curve
-from spline_cli.model.numerics import check_finite, norms
+from spline_cli.model.numerics import check_finite, norms, overflow
 
 __all__ = [
     "CurveInfo", "Joint", "JointBlock", "Scale", "continuity", "convex_hull_2d", "format_text",
@@ -207,6 +207,7 @@ def _measure_joints(ends: list[np.ndarray], starts: list[np.ndarray], scale: Sca
     # the left segment and at the start of the right one for k = 1, 2
     differences = [starts[k] - ends[k] for k in range(MAX_ORDER + 1)]
     lengths = np.split(norms(np.concatenate([*differences, ends[1], starts[1], ends[2], starts[2]])), 7)
+    check_finite(np.concatenate(lengths))  # convert's overflow policy: never a verdict on inf or NaN
     jumps, sizes = lengths[:3], {1: (lengths[3], lengths[4]), 2: (lengths[5], lengths[6])}
     floors = (scale.position_tolerance(tolerance), tolerance * scale.speed, tolerance * scale.acceleration)
     tolerances = [np.full(count, floors[0])]
@@ -327,16 +328,25 @@ def continuity(curve: Curve, control: np.ndarray | None = None,
 # ---------------------------------------------------------------- pass 1: box, span, arc length, hull
 
 
-def _piece_box(piece: Curve) -> tuple[np.ndarray, np.ndarray]:
+def _piece_box(piece: Curve) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Lowest and highest values of a run of segments at their starts and
     critical points (``Curve.bounding_box`` without the end point, which is
-    the next run's first start or the curve's end point)."""
+    the next run's first start or the curve's end point), and each
+    coordinate's total variation over the run (dims,): between its critical
+    points a coordinate is monotone, so it is the sum of |steps| from each
+    segment's start through its critical points to its end."""
     segments = piece.segment_count
     critical_segment, critical_u = piece.critical_points()
     segment = np.concatenate([np.arange(segments), critical_segment]).astype(int)
     u = np.concatenate([np.zeros(segments), critical_u])
     values = piece.evaluate(segment, u)
-    return values.min(axis=0), values.max(axis=0)
+    ends = piece.evaluate(np.arange(segments), np.ones(segments))
+    walk_segment = np.concatenate([segment, np.arange(segments)])
+    order = np.lexsort((np.concatenate([u, np.ones(segments)]), walk_segment))
+    walk = np.concatenate([values, ends])[order]
+    same = (walk_segment[order][1:] == walk_segment[order][:-1])[:, None]
+    variation = np.add.reduce(np.where(same, np.abs(np.diff(walk, axis=0)), 0.0), axis=0)
+    return values.min(axis=0), values.max(axis=0), variation
 
 
 class _PlannedCurve(Curve):
@@ -373,6 +383,8 @@ class _Extent:
     high: np.ndarray
     span: float
     length: ArcLength
+    #: Why the arc length is not reported (None: it is).
+    length_failure: str | None = None
 
 
 def _measure_extent(curve_plan: Any, dims: int, hull: HullCheck | None, samples_per_segment: int,
@@ -381,11 +393,12 @@ def _measure_extent(curve_plan: Any, dims: int, hull: HullCheck | None, samples_
     through the hull check (whose overflow is a DataError); the arc length."""
     total = curve_plan.segment_count
     low = high = None
-    integral, span = True, 0.0
+    integral, span, variation = True, 0.0, np.zeros(dims)
     for first in range(0, total, chunk_segments):
         stop = min(total, first + chunk_segments)
         piece = curve_plan.piece(first, stop)
-        piece_low, piece_high = _piece_box(piece)
+        piece_low, piece_high, piece_variation = _piece_box(piece)
+        variation = variation + piece_variation
         low = piece_low if low is None else np.minimum(low, piece_low)
         high = piece_high if high is None else np.maximum(high, piece_high)
         steps = np.asarray(piece.steps(), dtype=float)
@@ -408,7 +421,33 @@ def _measure_extent(curve_plan: Any, dims: int, hull: HullCheck | None, samples_
     if hull is not None:
         check_finite(end[None, :])
         hull.add(end[None, :])
-    return _Extent(low, high, span, _arc_length(curve_plan, dims))
+    if not (np.isfinite(low).all() and np.isfinite(high).all() and np.isfinite(variation).all()):
+        raise overflow()
+    length = _arc_length(curve_plan, dims)
+    if not (math.isfinite(length.total) and math.isfinite(length.error)):
+        raise overflow()
+    return _Extent(low, high, span, length, _length_failure(length, variation))
+
+
+#: An arc length whose estimated error exceeds this fraction of it is not
+#: reported (a converged one is within about 1e-9).
+UNCONVERGED = 1e-6
+
+
+def _length_failure(length: ArcLength, variation: np.ndarray) -> str | None:
+    """Why the arc length cannot be reported, or None.  Whatever the
+    quadrature says, the length lies between the largest coordinate's total
+    variation and the sum of all of them (max_i |x_i'| <= |P'| <= sum_i |x_i'|);
+    a figure outside those bounds, or one whose estimated error is not small,
+    comes from derivatives that rounding has ruined (a high-degree polynomial)."""
+    slack = 1e-3 * float(np.sum(variation))  # generous: the critical points are found to rounding
+    lowest, highest = float(np.max(variation, initial=0.0)), float(np.sum(variation))
+    if not lowest - slack <= length.total <= highest + slack:
+        return (f"the quadrature gives {length.total:.3g}, outside the bounds "
+                f"{lowest:.3g} .. {highest:.3g} that the curve's extrema set")
+    if length.error > UNCONVERGED * max(length.total, 0.0):
+        return f"the quadrature did not converge (estimate {length.total:.3g}, error {length.error:.1e})"
+    return None
 
 
 # ---------------------------------------------------------------- pass 2: the joints' summary
@@ -525,6 +564,8 @@ class CurveInfo:
     plan: Any = field(default=None, repr=False)
     scale: Scale | None = None
     chunk_segments: int = CHUNK_SEGMENTS
+    #: Why the arc length cannot be reported (see _length_failure), or None.
+    length_failure: str | None = None
 
     @property
     def sample_count(self) -> int:
@@ -551,7 +592,7 @@ def inspect_plan(
     """Measure the curve that ``curve_plan`` (from ``curves.plan.plan``) builds
     from ``control``: passes 1 and 2 of the module docstring."""
     points = control.points
-    # Overflow in a measurement shows as inf / null in the report, not as warnings.
+    # A measurement that overflows is a DataError (as in convert), not a warning.
     with np.errstate(all="ignore"):
         hull = HullCheck(points) if curve_type == "bspline" else None
         measured = _measure_extent(curve_plan, control.dims, hull, samples_per_segment, chunk_segments)
@@ -586,6 +627,7 @@ def inspect_plan(
         plan=curve_plan,
         scale=scale,
         chunk_segments=chunk_segments,
+        length_failure=measured.length_failure,
     )
 
 
@@ -648,8 +690,8 @@ def to_dict(info: CurveInfo) -> dict[str, Any]:
             "samples_per_segment": info.samples_per_segment,
             "samples": info.sample_count,
             "bounding_box": {"min": [_number(v) for v in info.low], "max": [_number(v) for v in info.high]},
-            "arc_length": _number(info.length.total),
-            "arc_length_error": _number(info.length.error),
+            "arc_length": None if info.length_failure else _number(info.length.total),
+            "arc_length_error": None if info.length_failure else _number(info.length.error),
             "tolerance": info.tolerance,
             "continuity": {
                 "lowest": info.lowest_order,
@@ -659,6 +701,8 @@ def to_dict(info: CurveInfo) -> dict[str, Any]:
             "inside_convex_hull": info.inside_hull,
         }
     )
+    if info.length_failure:  # arc_length is null: say why
+        result["arc_length_failure"] = info.length_failure
     return result
 
 
@@ -763,7 +807,8 @@ def format_text(info: CurveInfo) -> str:
         f"  segments        {info.segments}"
         f" ({info.sample_count} samples at {info.samples_per_segment} per segment)",
         f"  bounding box    {box}",
-        f"  arc length      {info.length.total:.15g} (estimated error {info.length.error:.1e})",
+        f"  arc length      {info.length.total:.15g} (estimated error {info.length.error:.1e})"
+        if info.length_failure is None else f"  arc length      cannot be computed: {info.length_failure}",
     ]
     if info.joint_count == 0:
         lines.append("  continuity      no joints (a single segment)")

@@ -33,6 +33,12 @@ RTOL = 2.5e-10
 #: intervals per segment beyond which rounding noise is assumed.
 MAX_DEPTH = 40
 MAX_PENDING = 256
+#: Kronrod rules per segment (over all depths) beyond which its pending
+#: intervals are taken as they are: a speed ruined by rounding (the
+#: derivative of a high-degree polynomial) never meets the tolerance, and
+#: without a budget its noise would be chased down to MAX_DEPTH.  A
+#: random-walk cubic needs about 28.
+MAX_RULES = 2048
 #: Newton iterations of the inverse before it gives up (bisection-safeguarded),
 #: and the longest step whose length is measured by one 7-point rule (a
 #: thousandth of a cell: the rule is then exact to rounding for any cubic).
@@ -86,6 +92,8 @@ def integrate(curve: Curve, segment: np.ndarray, low: np.ndarray, high: np.ndarr
     start_width = high - low
     a, b = low.copy(), high.copy()
     used = 0
+    spent = np.zeros(count, dtype=np.int64)  # rules used so far by each input interval's group
+    group = np.arange(count) if groups is None else groups
     for depth in range(MAX_DEPTH + 1):
         width = b - a
         with np.errstate(all="ignore"):
@@ -93,6 +101,7 @@ def integrate(curve: Curve, segment: np.ndarray, low: np.ndarray, high: np.ndarr
             kronrod = width * weighted_rows(speed, KRONROD)
             error = np.abs(kronrod - width * weighted_rows(speed, GAUSS))
         used += owner.size
+        spent += np.bincount(group[owner], minlength=count)[group]
         if depth == 0 and scale is None:
             if groups is None:
                 scale = np.abs(kronrod)
@@ -103,7 +112,7 @@ def integrate(curve: Curve, segment: np.ndarray, low: np.ndarray, high: np.ndarr
             done = (error <= rtol * scale[owner] * share) | ~np.isfinite(kronrod) | (depth == MAX_DEPTH)
         if not done.all():
             pending = np.bincount(owner[~done], minlength=count)
-            done |= pending[owner] > MAX_PENDING
+            done |= (pending[owner] > MAX_PENDING) | (spent[owner] > MAX_RULES)
         np.add.at(values, owner[done], kronrod[done])
         np.add.at(errors, owner[done], error[done])
         keep = ~done
