@@ -86,7 +86,8 @@ class Spline:
         self._length: float | None = None
 
     def __repr__(self) -> str:
-        return (f"Spline(type={self.type!r}, ends={self.ends!r}, segments={self.segment_count},"
+        knots = f", knots={self.knots!r}" if self.knots != "uniform" else ""
+        return (f"Spline(type={self.type!r}, ends={self.ends!r}{knots}, segments={self.segment_count},"
                 f" dims={self.dims})")
 
     # ------------------------------------------------------------ what it is
@@ -110,6 +111,11 @@ class Spline:
     def alpha(self) -> float:
         """The Catmull-Rom knot exponent the curve was built with (only catmull-rom reads it)."""
         return self._spec.alpha
+
+    @property
+    def knots(self) -> str:
+        """Where the knots lie: ``"uniform"``, or ``"x"`` (the first coordinate: t is x, the curve y(x))."""
+        return self._spec.knots
 
     @property
     def samples(self) -> int:
@@ -139,14 +145,16 @@ class Spline:
 
     @property
     def closed(self) -> bool:
-        """Whether the curve is a loop (``ends="closed"``): it ends on its first point."""
+        """Whether the curve is a loop (``ends="closed"``): it ends on its first point.
+        Over x (``knots="x"``) closed means periodic in x, which is not a loop: False."""
         return bool(self._curve.closed)
 
     @property
     def breaks(self) -> Array:
         """The global parameter t at the joints, (S + 1,): segment k covers
         ``breaks[k] <= t <= breaks[k + 1]``.  Integers 0 .. S, except for
-        catmull-rom with alpha > 0 (the knot intervals) and monotone (t = x - x_0)."""
+        catmull-rom with alpha > 0 (the knot intervals), monotone (t = x - x_0)
+        and ``knots="x"`` (the points' x: t is x)."""
         return np.array(self._curve.breaks, dtype=float)
 
     @property
@@ -495,7 +503,7 @@ def _parameter_array(value: ArrayLike, name: str) -> np.ndarray:
 
 def build(points: ArrayLike, type: str = DEFAULTS["type"], ends: str = DEFAULTS["ends"],
           tension: float = DEFAULTS["tension"], alpha: float = DEFAULTS["alpha"],
-          tangents: ArrayLike | None = None) -> Spline:
+          tangents: ArrayLike | None = None, knots: str = DEFAULTS["knots"]) -> Spline:
     """Build a curve through (or, for a B-spline, near) control points, as
     ``spline-cli convert`` does.
 
@@ -513,6 +521,12 @@ def build(points: ArrayLike, type: str = DEFAULTS["type"], ends: str = DEFAULTS[
         The Catmull-Rom knot exponent in [0, 1]: 0 uniform, 0.5 centripetal, 1 chordal.
     tangents : array_like, shape (n, dims), optional
         The tangent at each point; needed by (and only read by) ``hermite``.
+    knots : {"uniform", "x"}, default "uniform"
+        ``"x"`` puts the knots at the first coordinate (``--knots x``): the
+        curve y(x) for data with uneven x, x strictly increasing, t = x
+        (cardinal, hermite, linear, natural, monotone; hermite tangents are
+        read as slopes dy/dx; closed means periodic, the last point repeating
+        the first one's y).
 
     Returns
     -------
@@ -524,7 +538,8 @@ def build(points: ArrayLike, type: str = DEFAULTS["type"], ends: str = DEFAULTS[
         With the command line's message: an unknown type or end policy, an end
         policy the type does not take, too few points, a coordinate that is
         not a finite number, a tension or alpha out of range, hermite without
-        tangents, monotone with x not increasing.
+        tangents, monotone or ``knots="x"`` with x not increasing, ``knots="x"``
+        for a type that has no knots to place (catmull-rom, bspline, polynomial).
 
     Examples
     --------
@@ -534,8 +549,11 @@ def build(points: ArrayLike, type: str = DEFAULTS["type"], ends: str = DEFAULTS[
     (81, 2)
     >>> spline_cli.build(points, type="hermite", tangents=[[1, 0]] * 4).segment_count
     3
+    >>> series = spline_cli.build([[0, 1], [1, 3], [4, 2], [5, 0]], type="natural", knots="x")
+    >>> series.breaks.tolist(), series.derivative(2.5).tolist()[0]
+    ([0.0, 1.0, 4.0, 5.0], 1.0)
     """
-    arguments = {"type": type, "ends": ends, "tension": tension, "alpha": alpha}
+    arguments = {"type": type, "ends": ends, "tension": tension, "alpha": alpha, "knots": knots}
     return _spline(_point_array(points, "points"), _tangent_array(tangents), arguments, {}, None)
 
 
@@ -554,7 +572,7 @@ class ControlPoints:
         ``"id"``); None when the input names none (the writers then number it).
     options : mapping, optional
         The curve's own settings in a JSON input (type, ends, tension, alpha,
-        samples): :meth:`build` follows them where its arguments do not say
+        knots, samples): :meth:`build` follows them where its arguments do not say
         otherwise, as convert does.
     source : str
         The input's name, for messages.
@@ -589,13 +607,13 @@ class ControlPoints:
         object.__setattr__(self, "options", MappingProxyType(dict(self.options)))
 
     def build(self, type: str | None = None, ends: str | None = None, tension: float | None = None,
-              alpha: float | None = None, samples: int | None = None) -> Spline:
+              alpha: float | None = None, samples: int | None = None, knots: str | None = None) -> Spline:
         """Build this curve with convert's precedence: the arguments given,
         then the curve's own ``options``, then ``spline_cli.DEFAULTS``.
 
         Parameters
         ----------
-        type, ends, tension, alpha : optional
+        type, ends, tension, alpha, knots : optional
             As for :func:`build`; None: the curve's own, else the default.
         samples : int, optional
             The spline's ``samples`` (N of ``sample()`` and ``write``); None:
@@ -620,7 +638,8 @@ class ControlPoints:
         ('cardinal', 'open', 4, 1)
         """
         given = {name: value for name, value in
-                 (("type", type), ("ends", ends), ("tension", tension), ("alpha", alpha), ("samples", samples))
+                 (("type", type), ("ends", ends), ("tension", tension), ("alpha", alpha), ("samples", samples),
+                  ("knots", knots))
                  if value is not None}
         try:
             return _spline(_point_array(self.points, "points"), _tangent_array(self.tangents), given,
@@ -836,7 +855,7 @@ def _sampled(item: Any, index: Any, named: bool, n: int | None) -> SampledCurve:
         label = index if named or item.id is None else item.id
         count = n or item.samples
         return SampledCurve(label, partial(sample_blocks, item._plan, count), item.control_points, item.dims,
-                            item.ends == "closed", item.segment_count * count + 1, plan=item._plan,
+                            item.closed, item.segment_count * count + 1, plan=item._plan,
                             samples_per_segment=count)
     points = _point_array(item, f"curves[{index}]" if not named else f"curve {index!r}")
     return SampledCurve(index, lambda: iter((points,)), points, points.shape[1], count=points.shape[0])

@@ -5,13 +5,18 @@ The padded point lists are written here from docs/reference.md section 3's end-p
 Catmull-Rom with knot spacing |p_{i+1} - p_i|^alpha, by the Barry-Goldman
 pyramid of linear interpolations).  Every one of the S*N + 1 samples must agree
 to 1e-9 of the curve's size (its bounding-box diagonal).
+
+With --knots x (curves y(x) on uneven x, the end of the file): natural against
+CubicSpline (natural, periodic, clamped), monotone against PchipInterpolator,
+hermite and cardinal against CubicHermiteSpline with their slopes dy/dx, to
+1e-12 of the data's size.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.interpolate import BarycentricInterpolator, BSpline, CubicHermiteSpline
+from scipy.interpolate import BarycentricInterpolator, BSpline, CubicHermiteSpline, CubicSpline, PchipInterpolator
 
 from spline_cli.common.errors import DataError
 from spline_cli.curves.plan import CurveSpec, build
@@ -213,3 +218,116 @@ def test_linear_matches_numpy_interp(seed, n, dims, ends):
     expected = np.stack([np.interp(segment + u, x, nodes[:, d]) for d in range(dims)], axis=1)
     assert curve.segment_count == len(nodes) - 1
     assert_matches(samples, expected)
+
+
+# --- --knots x: curves y(x) on uneven x -> CubicSpline(x, y) and PchipInterpolator -------------
+#
+# The x of the samples are x_k + (j/8) h_k; with x on a grid of 1/4 and 8 samples per segment every
+# one of them is exact, so scipy is evaluated at the very parameters of the samples and the two must
+# agree to rounding (1e-12 of the data's size), not only to the rounding of x.
+
+UNEVEN_SAMPLES = 8
+UNEVEN_SETS = [
+    pytest.param(seed, n, dims, spread, id=f"seed{seed}-n{n}-{dims}d-gaps{spread}")
+    for seed, n, dims, spread in [(1, 3, 2, 1), (2, 4, 2, 40), (3, 7, 2, 1000), (4, 12, 3, 40), (5, 40, 2, 1000),
+                                  (6, 9, 3, 1)]
+]
+
+
+def uneven_points(seed: int, n: int, dims: int, spread: int) -> np.ndarray:
+    """A series with uneven x (gaps from 1/4 to spread, a year-like offset) and random values."""
+    rng = np.random.default_rng(50 + seed)
+    x = 1958.0 + np.concatenate([[0.0], np.cumsum(rng.integers(1, 4 * spread + 1, size=n - 1) / 4.0)])
+    return np.column_stack([x, rng.normal(scale=5.0, size=(n, dims - 1))])
+
+
+def over_x(points: np.ndarray, curve_type: str, ends: str, tension: float = 0.0) -> tuple[object, np.ndarray]:
+    curve = build(ControlCurve(points), CurveSpec(curve_type, ends, tension, knots="x"))
+    return curve, sample(curve, UNEVEN_SAMPLES)
+
+
+def sample_x(x: np.ndarray) -> np.ndarray:
+    """The x of the S*N+1 samples, from docs/reference.md section 4 with t = x: x_k + (j/N) h_k, then x_{n-1}."""
+    j = np.arange(UNEVEN_SAMPLES) / UNEVEN_SAMPLES
+    return np.append((x[:-1, None] + j[None, :] * np.diff(x)[:, None]).ravel(), x[-1])
+
+
+def assert_agrees_with(samples: np.ndarray, points: np.ndarray, reference) -> None:
+    x = points[:, 0]
+    np.testing.assert_array_equal(samples[:, 0], sample_x(x))  # t = x, N per segment uniform in x
+    size = float(np.max(np.abs(points[:, 1:])))
+    np.testing.assert_allclose(samples[:, 1:], reference(samples[:, 0]), rtol=0, atol=1e-12 * size)
+
+
+@pytest.mark.parametrize("ends", ["open", "double", "clamped"])
+@pytest.mark.parametrize("seed, n, dims, spread", UNEVEN_SETS)
+def test_natural_over_x_matches_scipy_natural_cubic_spline(seed, n, dims, spread, ends):
+    points = uneven_points(seed, n, dims, spread)
+    curve, samples = over_x(points, "natural", ends)
+    assert curve.segment_count == n - 1
+    np.testing.assert_array_equal(curve.breaks, points[:, 0])
+    assert_agrees_with(samples, points, CubicSpline(points[:, 0], points[:, 1:], bc_type="natural"))
+
+
+@pytest.mark.parametrize("seed, n, dims, spread", UNEVEN_SETS)
+def test_natural_over_x_closed_matches_scipy_periodic_cubic_spline(seed, n, dims, spread):
+    points = uneven_points(seed, n, dims, spread)
+    points[-1, 1:] = points[0, 1:]  # one period: the last point repeats the first y, as scipy requires
+    curve, samples = over_x(points, "natural", "closed")
+    assert curve.segment_count == n - 1 and not curve.closed  # periodic in x, not a loop
+    assert_agrees_with(samples, points, CubicSpline(points[:, 0], points[:, 1:], bc_type="periodic"))
+
+
+@pytest.mark.parametrize("seed, n, dims, spread", UNEVEN_SETS)
+def test_natural_over_x_zero_ends_match_scipy_clamped_cubic_spline(seed, n, dims, spread):
+    points = uneven_points(seed, n, dims, spread)
+    _, samples = over_x(points, "natural", "zero")
+    assert_agrees_with(samples, points, CubicSpline(points[:, 0], points[:, 1:], bc_type="clamped"))
+
+
+def test_natural_over_x_differs_from_uniform_knots_on_uneven_x():
+    # The comparison above must be able to fail: uniform knots give another curve through the same points.
+    points = uneven_points(3, 7, 2, 1000)
+    reference = CubicSpline(points[:, 0], points[:, 1], bc_type="natural")
+    uniform = sample(build(ControlCurve(points), CurveSpec("natural", "clamped")), UNEVEN_SAMPLES)
+    assert np.abs(uniform[:, 1] - reference(uniform[:, 0])).max() > 1e-2 * np.abs(points[:, 1]).max()
+
+
+@pytest.mark.parametrize("ends", ["open", "double", "clamped"])
+@pytest.mark.parametrize("seed, n, dims, spread", UNEVEN_SETS)
+def test_monotone_over_x_matches_scipy_pchip(seed, n, dims, spread, ends):
+    points = uneven_points(seed, n, dims, spread)
+    curve, samples = over_x(points, "monotone", ends)
+    np.testing.assert_array_equal(curve.breaks, points[:, 0])  # t = x (with uniform knots t = x - x_0)
+    reference = PchipInterpolator(points[:, 0], points[:, 1:])
+    size = float(np.max(np.abs(points[:, 1:])))
+    np.testing.assert_allclose(samples[:, 1:], reference(samples[:, 0]), rtol=0, atol=1e-12 * size)
+    uniform = sample(build(ControlCurve(points), CurveSpec("monotone", ends)), UNEVEN_SAMPLES)
+    np.testing.assert_array_equal(samples, uniform)  # the same curve whatever --knots says
+
+
+@pytest.mark.parametrize("seed, n, dims, spread", UNEVEN_SETS)
+def test_hermite_over_x_matches_scipy_cubic_hermite_spline_with_the_slopes(seed, n, dims, spread):
+    points = uneven_points(seed, n, dims, spread)
+    tangents = random_tangents(seed, n, dims)
+    tangents[:, 0] = np.where(np.abs(tangents[:, 0]) < 0.1, 0.1, tangents[:, 0])  # any dx but 0
+    curve = build(ControlCurve(points, tangents), CurveSpec("hermite", "clamped", knots="x"))
+    samples = sample(curve, UNEVEN_SAMPLES)
+    slopes = tangents[:, 1:] / tangents[:, :1]  # a tangent (dx, dy) is the slope dy/dx
+    assert_agrees_with(samples, points, CubicHermiteSpline(points[:, 0], points[:, 1:], slopes))
+
+
+@pytest.mark.parametrize("tension", [-0.5, 0.0, 0.5])
+@pytest.mark.parametrize("ends", ["double", "clamped", "zero"])
+@pytest.mark.parametrize("seed, n, dims, spread", UNEVEN_SETS[1:])
+def test_cardinal_over_x_matches_scipy_cubic_hermite_spline_with_its_slopes(seed, n, dims, spread, ends, tension):
+    # docs/reference.md sections 2-3: m_k = (1 - t)(y_{k+1} - y_{k-1}) / (x_{k+1} - x_{k-1}) with a phantom
+    # one knot interval beyond each end, x_{-1} = 2 x_0 - x_1, y_{-1} = y_0 (double, clamped) or y_1 (zero).
+    points = uneven_points(seed, n, dims, spread)
+    x, y = points[:, 0], points[:, 1:]
+    before, after = (y[0], y[-1]) if ends != "zero" else (y[1], y[-2])
+    xs = np.concatenate([[2 * x[0] - x[1]], x, [2 * x[-1] - x[-2]]])
+    ys = np.vstack([before, y, after])
+    slopes = (1.0 - tension) * (ys[2:] - ys[:-2]) / (xs[2:] - xs[:-2])[:, None]
+    _, samples = over_x(points, "cardinal", ends, tension)
+    assert_agrees_with(samples, points, CubicHermiteSpline(x, y, slopes))

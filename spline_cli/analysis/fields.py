@@ -7,7 +7,8 @@ CSV output (and the keys of JSON output) from:
     segment      k, the segment the sample lies on (the last sample: S-1)
     u            the local parameter in [0, 1] (the last sample: 1)
     t            the global parameter breaks[k] + u h_k (h_k = 1, except for
-                 catmull-rom with alpha > 0 (knot spacing) and monotone (t = x - x_0))
+                 catmull-rom with alpha > 0 (knot spacing), monotone (t = x - x_0)
+                 and --knots x (t = x))
     x, y, z      the coordinates (x4, x5, ... beyond three), each on its own
     dx, dy, dz   the first derivative with respect to t, P'(t) = P_k'(u) / h_k
     ddx, ...     the second derivative with respect to t, P_k''(u) / h_k^2
@@ -148,7 +149,10 @@ class FieldColumns:
         with np.errstate(all="ignore"):
             piece = self.plan.piece(first, stop)
         intervals = piece.steps()
-        starts = np.cumsum(np.concatenate([[self.offset], intervals]))
+        if piece.absolute_breaks:  # knots at x: the breaks are t itself
+            starts = np.asarray(piece.breaks, dtype=float)
+        else:
+            starts = np.cumsum(np.concatenate([[self.offset], intervals]))
         self.offset, self.last_start = float(starts[-1]), float(starts[-2])
         local = segment - first
         with np.errstate(all="ignore"):

@@ -257,7 +257,7 @@ def joint_blocks(source: Any, scale: Scale, tolerance: float = DEFAULT_TOLERANCE
 
     The joint where a chunk starts uses the previous chunk's last segment's
     end derivatives; t is the running sum of the knot intervals, which is
-    what a whole curve's ``breaks`` are.
+    what a whole curve's ``breaks`` are (knots at x: the breaks themselves).
     """
     total = source.segment_count
     offset = 0.0  # breaks[first]
@@ -274,7 +274,7 @@ def joint_blocks(source: Any, scale: Scale, tolerance: float = DEFAULT_TOLERANCE
             both = [piece.derivative(segment, u, k) for k in range(MAX_ORDER + 1)]
             ends, starts = [values[:count] for values in both], [values[count:] for values in both]
             steps = np.asarray(piece.steps(), dtype=float)
-            if first == 0:
+            if first == 0 or piece.absolute_breaks:  # (knots at x: every piece's breaks are t itself)
                 breaks = np.asarray(piece.breaks, dtype=float)
                 head = ([start[:1] for start in starts], steps[:1])
             else:
@@ -525,6 +525,8 @@ class CurveInfo:
     plan: Any = field(default=None, repr=False)
     scale: Scale | None = None
     chunk_segments: int = CHUNK_SEGMENTS
+    #: --knots: ``uniform``, or ``x`` (t is the first coordinate; reported only then)
+    knots: str = "uniform"
 
     @property
     def sample_count(self) -> int:
@@ -547,6 +549,7 @@ def inspect_plan(
     tolerance: float = DEFAULT_TOLERANCE,
     groups: bool = True,
     chunk_segments: int = CHUNK_SEGMENTS,
+    knots: str = "uniform",
 ) -> CurveInfo:
     """Measure the curve that ``curve_plan`` (from ``curves.plan.plan``) builds
     from ``control``: passes 1 and 2 of the module docstring."""
@@ -586,6 +589,7 @@ def inspect_plan(
         plan=curve_plan,
         scale=scale,
         chunk_segments=chunk_segments,
+        knots=knots,
     )
 
 
@@ -612,7 +616,7 @@ def inspect_curves(curves: list[ControlCurve], options: Any, tolerance: float = 
             if spec.curve_type == "bspline" and limit is not None and total > limit:
                 raise DataError(f"{total:,} samples to check against the convex hull; raise --max-samples")
             info = inspect_plan(control, curve_plan, spec.curve_type, spec.ends, spec.tension, spec.alpha,
-                                samples, label, tolerance, groups, chunk_segments)
+                                samples, label, tolerance, groups, chunk_segments, spec.knots)
         except DataError as error:
             if several:
                 error.message = f"curve {label!r}: {error.message}"
@@ -639,6 +643,8 @@ def to_dict(info: CurveInfo) -> dict[str, Any]:
         result["tension"] = info.tension
     if info.curve_type == "catmull-rom":
         result["alpha"] = info.alpha
+    if info.knots != "uniform":
+        result["knots"] = info.knots
     result.update(
         {
             "closed": info.closed,
@@ -752,6 +758,8 @@ def format_text(info: CurveInfo) -> str:
         kind += f" (tension {info.tension:g})"
     elif kind == "catmull-rom":
         kind += f" (alpha {info.alpha:g})"
+    if info.knots == "x":
+        kind += ", over x (--knots x: t is x)"
     axes = coordinate_names(info.dims)
     box = ", ".join(f"{axis} {_g(low)} .. {_g(high)}" for axis, low, high in zip(axes, info.low, info.high,
                                                                                   strict=True))

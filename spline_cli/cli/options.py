@@ -1,7 +1,7 @@
 """The option groups commands declare, each as one decorator that hands the
 command the group's values as one dict (no numpy here):
 
-    curve_options     -t/--type, --tension, --alpha, -e/--ends, -n/--samples
+    curve_options     -t/--type, --tension, --alpha, --knots, -e/--ends, -n/--samples
                       as ``settings`` (ConvertOptions.settings), and --from
                       as ``input_format``; convert and info
     svg_options       --y-up, --show, --svg-style, --stroke, --stroke-width,
@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 import click
 
 from spline_cli.cli.params import Colour, FiniteFloat, ShowList
-from spline_cli.common.names import DEFAULTS, END_POLICIES, INPUT_FORMATS, SVG_STYLES
+from spline_cli.common.names import DEFAULTS, END_POLICIES, INPUT_FORMATS, KNOTS, SVG_STYLES
 from spline_cli.common.registry import CURVE_TYPES
 
 Command = TypeVar("Command", bound=Callable[..., Any])
@@ -54,6 +54,9 @@ CURVE_SETTINGS = {
                             help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
     "alpha": click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=DEFAULTS["alpha"], show_default=True,
                           help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
+    "knots": click.option("--knots", type=click.Choice(KNOTS), default=DEFAULTS["knots"], show_default=True,
+                          help="Where the knots lie: uniform (t = 0, 1, 2, ...), or x, the first coordinate: the"
+                               " curve y(x) for data with uneven x (cardinal, hermite, linear, natural, monotone)."),
     "ends": click.option("-e", "--ends", type=click.Choice(END_POLICIES), default=DEFAULTS["ends"], show_default=True,
                          help="End policy (listed in spline-cli convert --help)."),
     "samples": click.option("-n", "--samples", type=click.IntRange(min=1), default=DEFAULTS["samples"],

@@ -8,9 +8,10 @@ tuples.  The curve types are in spline_cli.common.registry.
 from types import MappingProxyType
 
 #: The defaults of the curve settings (-t/--type, -e/--ends, --tension,
-#: --alpha, -n/--samples of convert and info, and of spline_cli.build),
-#: read-only: ``dict(DEFAULTS)`` is a copy to change.
-DEFAULTS = MappingProxyType({"type": "cardinal", "ends": "clamped", "tension": 0.0, "alpha": 0.5, "samples": 16})
+#: --alpha, --knots, -n/--samples of convert and info, and of
+#: spline_cli.build), read-only: ``dict(DEFAULTS)`` is a copy to change.
+DEFAULTS = MappingProxyType({"type": "cardinal", "ends": "clamped", "tension": 0.0, "alpha": 0.5, "knots": "uniform",
+                             "samples": 16})
 
 #: The limits and sizes whose defaults the command line shows: the most
 #: samples convert writes per curve (a billion rows fill a disk) and info
@@ -22,6 +23,9 @@ CHUNK_SEGMENTS = 4096
 CONTINUITY_TOLERANCE = 1e-9
 
 END_POLICIES = ("open", "double", "clamped", "closed", "zero")
+#: Where the knots lie (--knots): ``uniform`` t_i = i (the type's own
+#: parameter), ``x`` t_i = x_i, the first coordinate (a curve y(x)).
+KNOTS = ("uniform", "x")
 INPUT_FORMATS = ("csv", "json", "svg", "geojson")
 OUTPUT_FORMATS = ("csv", "svg", "json")
 OVERLAYS = ("control", "points", "tangents", "joints", "curvature")

@@ -39,7 +39,8 @@ class CurveSpec:
     ends: str = DEFAULTS["ends"]
     tension: float = DEFAULTS["tension"]
     alpha: float = DEFAULTS["alpha"]
-
+    #: ``uniform`` (the type's own parameter) or ``x``: knots at the first coordinate, t = x.
+    knots: str = DEFAULTS["knots"]
 
 
 @dataclass(frozen=True)
@@ -53,11 +54,20 @@ class Padding:
     (p_{-1} = p_1, p_n = p_{n-2}: the tangent s (p_1 - p_{-1}) at p_0 is
     zero, d3-shape's end treatment; also for Catmull-Rom, where the mirrored
     knot interval equals the real one).
+
+    over_x: the phantoms of a curve over x (--knots x), whose first
+    coordinate is the knot: ``repeat`` and ``mirror`` take their other
+    coordinates as above but x reflected through the end, x_{-1} = 2 x_0 -
+    x_1 (the first knot interval repeated before it, as uniform knots are);
+    ``loop`` is periodic in x: the last point repeats the first one a
+    period P = x_{n-1} - x_0 later, so indices wrap modulo n - 1 and x moves
+    by a period each time round (p_{-1} = p_{n-2} - P, p_n = p_1 + P).
     """
 
     before: int = 0
     after: int = 0
     mode: str = "repeat"
+    over_x: bool = False
 
     def rows(self, points: Any, start: int, stop: int) -> np.ndarray:
         """Rows start..stop-1 of the padded list, reading only those points."""
@@ -74,6 +84,8 @@ class Padding:
 
     def _outside(self, points: Any, indices: range, dims: int) -> np.ndarray:
         """Padding rows for indices before 0 or past n - 1."""
+        if self.over_x:
+            return self._outside_over_x(points, indices, dims)
         n = points.shape[0]
         rows = []
         for index in indices:
@@ -89,6 +101,25 @@ class Padding:
                 rows.append(np.asarray(points[0 if index < 0 else n - 1], dtype=float))
         return np.array(rows).reshape(-1, dims)
 
+    def _outside_over_x(self, points: Any, indices: range, dims: int) -> np.ndarray:
+        """Padding rows of a curve over x (see the class docstring)."""
+        n = points.shape[0]
+        rows = []
+        for index in indices:
+            if self.mode == "loop":
+                period = float(points[n - 1][0]) - float(points[0][0])
+                wrapped = index % (n - 1)
+                row = np.array(points[wrapped], dtype=float)
+                row[0] += (index - wrapped) // (n - 1) * period
+            else:
+                end, inner = (0, 1) if index < 0 else (n - 1, n - 2)
+                source = end if self.mode == "repeat" else inner  # mirror: p_{-1} = p_1
+                row = np.array(points[source], dtype=float)
+                row[0] = reflect_phantom(np.asarray(points[end][:1], dtype=float),
+                                         np.asarray(points[inner][:1], dtype=float))[0]
+            rows.append(row)
+        return np.array(rows).reshape(-1, dims)
+
 
 def reflect_phantom(end: np.ndarray, inner: np.ndarray) -> np.ndarray:
     """The phantom point 2 end - inner.  Near the top of double range 2 end
@@ -98,17 +129,17 @@ def reflect_phantom(end: np.ndarray, inner: np.ndarray) -> np.ndarray:
         return np.where(np.isfinite(phantom), phantom, end + (end - inner))
 
 
-def window_padding(ends: str, repeat: int = 1, reflect: bool = False) -> Padding:
-    """Padding for the four-point window types."""
+def window_padding(ends: str, repeat: int = 1, reflect: bool = False, over_x: bool = False) -> Padding:
+    """Padding for the four-point window types (``over_x``: for --knots x)."""
     if ends == "open":
         return Padding()
     if ends == "closed":
-        return Padding(1, 2, "loop")
+        return Padding(1, 2, "loop", over_x)
     if ends == "zero":
-        return Padding(1, 1, "mirror")
+        return Padding(1, 1, "mirror", over_x)
     if reflect:
         return Padding(1, 1, "reflect")
-    return Padding(repeat, repeat, "repeat")
+    return Padding(repeat, repeat, "repeat", over_x)
 
 
 def pair_padding(closed: bool) -> Padding:
@@ -154,7 +185,9 @@ class LocalPlan:
     points / tangents: (n, dims) arrays or PointStores (only the rows a
     range needs are read); width: points per window (4, or 2 for hermite and
     linear); segments: the type's function from padded rows to
-    (coefficients, knot intervals).
+    (coefficients, knot intervals); knots_at_x: the knots are the points'
+    first coordinates (--knots x), so the breaks of every piece are those
+    x values themselves, not a running sum of its intervals.
     """
 
     points: Any
@@ -164,6 +197,7 @@ class LocalPlan:
     segments: Callable
     segment_count: int
     closed: bool
+    knots_at_x: bool = False
     #: The last pieces built: the writer, --fields and the arc lengths ask
     #: for the same chunk one after the other (pieces are never modified).
     _recent: dict = field(default_factory=dict, repr=False, compare=False)
@@ -184,17 +218,27 @@ class LocalPlan:
 
     def _build_piece(self, first: int, stop: int) -> PiecewiseCubic:
         coeffs, intervals = self.coefficients(first, stop)
-        breaks = np.cumsum(np.concatenate([[0.0], intervals]))
+        if self.knots_at_x:
+            breaks = self.knot_values(first, stop)
+        else:
+            breaks = np.cumsum(np.concatenate([[0.0], intervals]))
         if stop == self.segment_count:
             end = self.end_point()
         else:
             end = self.coefficients(stop, stop + 1)[0][0, 3]
-        return PiecewiseCubic(coeffs, breaks, end, self.closed, intervals)
+        return PiecewiseCubic(coeffs, breaks, end, self.closed, intervals, self.knots_at_x)
+
+    def knot_values(self, first: int, stop: int) -> np.ndarray:
+        """The knots at x of segments first..stop-1 and after the last: the
+        first coordinate of each segment's start point, (stop - first + 1,)."""
+        lead = 1 if self.width == 4 else 0  # where p_k sits in a window
+        return self.padding.rows(self.points, first + lead, stop + lead + 1)[:, 0].copy()
 
     def coefficients(self, first: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
         """Coefficients (stop - first, 4, dims) and knot intervals h_k
         (stop - first,) of segments first..stop-1 (h_k = 1 except for
-        catmull-rom with alpha > 0 and monotone, whose t is x - x_0)."""
+        catmull-rom with alpha > 0, monotone and --knots x, whose h_k is
+        x_{k+1} - x_k)."""
         rows = self.padding.rows(self.points, first, stop + self.width - 1)
         tangent_rows = None
         if self.tangents is not None:

@@ -2,6 +2,10 @@
 coordinate as a function of the first (x), exactly scipy's PchipInterpolator:
 tangents from each point's two neighbouring secants, zero where the data
 turns, so the curve never overshoots the data; then Hermite segments.
+
+It is a curve over x whatever --knots says: with ``uniform`` (the default)
+its global parameter is t = x - x_0, with ``x`` the very same curve has
+t = x (its breaks are the points' x, spline_cli.curves.over_x).
 """
 
 from __future__ import annotations
@@ -10,22 +14,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
 from spline_cli.curves.base import CurveSpec, LocalPlan, Padding, windows
 from spline_cli.curves.hermite import hermite_segments
+from spline_cli.curves.over_x import check_increasing_x
 from spline_cli.model.control import ControlCurve
-
-
-def check_increasing_x(points: np.ndarray) -> None:
-    """Monotone interpolation is of y as a function of x: x must increase."""
-    x = points[:, 0]
-    bad = np.flatnonzero(~(np.diff(x) > 0.0))
-    if bad.size:
-        i = int(bad[0]) + 1
-        raise DataError(
-            f"monotone needs strictly increasing x (the first coordinate): point {i} has x = {x[i]!r},"
-            f" not greater than point {i - 1}'s x = {x[i - 1]!r}"
-        )
 
 
 def _interior_slopes(h_before: np.ndarray, h_after: np.ndarray, before: np.ndarray, after: np.ndarray) -> np.ndarray:
@@ -83,6 +75,6 @@ def monotone_segments(zero_ends: bool) -> Callable:
 
 
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
-    check_increasing_x(np.asarray(curve.points, dtype=float))
+    check_increasing_x(curve, "monotone")
     return LocalPlan(curve.points, None, Padding(1, 1, "repeat"), 4, monotone_segments(zero_ends=spec.ends == "zero"),
-                     segments, False)
+                     segments, False, knots_at_x=spec.knots == "x")

@@ -11,7 +11,7 @@ import importlib
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import END_POLICIES
+from spline_cli.common.names import END_POLICIES, KNOTS
 from spline_cli.common.registry import TYPES, refusal
 from spline_cli.curves.base import CurveSpec, LocalPlan
 from spline_cli.curves.polynomial import PolynomialPlan
@@ -22,9 +22,9 @@ from spline_cli.model.cubic import PiecewiseCubic
 __all__ = ["CurveSpec", "build", "plan", "segment_count"]
 
 
-def segment_count(curve_type: str, ends: str, points: int) -> int:
+def segment_count(curve_type: str, ends: str, points: int, knots: str = "uniform") -> int:
     """Number of segments for ``points`` control points (docs/reference.md section 3)."""
-    return TYPES[curve_type].segment_count(ends, points)
+    return TYPES[curve_type].segment_count(ends, points, knots)
 
 
 def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
@@ -33,17 +33,20 @@ def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
         raise DataError(f"unknown curve type {spec.curve_type!r}")
     if spec.ends not in END_POLICIES:
         raise DataError(f"unknown end policy {spec.ends!r}")
+    if spec.knots not in KNOTS:
+        raise DataError(f"unknown knots {spec.knots!r}")
     record = TYPES[spec.curve_type]
-    refused = refusal(spec.curve_type, spec.ends)
+    refused = refusal(spec.curve_type, spec.ends, spec.knots)
     if refused is not None:  # before the count: more points would not help
         raise DataError(refused)
     count = len(curve.points)
-    needed = record.minimum_points(spec.ends)
+    needed = record.minimum_points(spec.ends, spec.knots)
     if count < needed:
-        raise DataError(f"{spec.curve_type} with --ends {spec.ends} needs at least {needed} points, got {count}")
+        over = " --knots x" if spec.knots == "x" else ""
+        raise DataError(f"{spec.curve_type} with --ends {spec.ends}{over} needs at least {needed} points, got {count}")
     # Only the module of the type asked for is imported: a lighter start-up.
     builder = importlib.import_module(f"spline_cli.curves.{record.module}")
-    return builder.plan(curve, spec, record.segment_count(spec.ends, count))
+    return builder.plan(curve, spec, record.segment_count(spec.ends, count, spec.knots))
 
 
 def build(curve: ControlCurve, spec: CurveSpec) -> PiecewiseCubic | BarycentricPolynomial:

@@ -9,7 +9,7 @@ from collections.abc import Collection, Mapping
 from typing import Any
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import END_POLICIES
+from spline_cli.common.names import DEFAULTS, END_POLICIES, KNOTS
 from spline_cli.common.registry import CURVE_TYPES
 from spline_cli.curves.base import CurveSpec
 from spline_cli.model.control import ControlCurve
@@ -30,6 +30,9 @@ def check_option(name: str, value: Any, where: str = "") -> Any:
     elif name == "ends":
         if value not in END_POLICIES:
             raise DataError(f"{where}ends: unknown end policy {value!r} (one of {', '.join(END_POLICIES)})")
+    elif name == "knots":
+        if value not in KNOTS:
+            raise DataError(f"{where}knots: unknown knots {value!r} (one of {', '.join(KNOTS)})")
     elif name in ("tension", "alpha"):
         if type(value) not in (int, float) or not is_finite(value):
             raise DataError(f"{where}{name}: expected a finite number, got {value!r}")
@@ -44,12 +47,12 @@ def check_option(name: str, value: Any, where: str = "") -> Any:
 
 def resolve(curve: ControlCurve, settings: Mapping[str, Any], explicit: Collection[str]) -> tuple[CurveSpec, int]:
     """The curve's spec and samples per segment: ``settings`` (type, ends,
-    tension, alpha, samples), except where the curve's own options say
-    otherwise and the setting is not among the ``explicit`` ones."""
-    chosen = dict(settings)
+    tension, alpha, knots, samples), except where the curve's own options
+    say otherwise and the setting is not among the ``explicit`` ones."""
+    chosen = {"knots": DEFAULTS["knots"], **settings}
     for name, value in curve.options.items():
         checked = check_option(name, value)
         if name not in explicit:
             chosen[name] = checked
-    spec = CurveSpec(chosen["type"], chosen["ends"], chosen["tension"], chosen["alpha"])
+    spec = CurveSpec(chosen["type"], chosen["ends"], chosen["tension"], chosen["alpha"], chosen["knots"])
     return spec, chosen["samples"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,7 +18,10 @@ class ControlCurve:
     or None when the input names none (the writer then uses the position).
     options: per-curve options from JSON (type, tension, alpha, ends, samples).
     source: the file name for messages (``<stdin>`` for standard input);
-    line: the input line where the curve starts, when there is one.
+    line: the input line where the curve starts, when there is one;
+    point_lines: the input line of every point, as runs of consecutive
+    lines: (indices of the first point of each run, the line it is on),
+    two ascending lists; None where the input has no lines per point.
     """
 
     points: np.ndarray
@@ -26,7 +30,18 @@ class ControlCurve:
     options: dict[str, Any] = field(default_factory=dict)
     source: str = "<input>"
     line: int | None = None
+    point_lines: tuple[list[int], list[int]] | None = None
 
     @property
     def dims(self) -> int:
         return int(self.points.shape[1])
+
+    def line_of(self, index: int) -> int | None:
+        """The input line of point ``index``, else the line where the curve starts (or None)."""
+        if not self.point_lines or not self.point_lines[0]:
+            return self.line
+        starts, lines = self.point_lines
+        run = bisect_right(starts, index) - 1
+        if run < 0:
+            return self.line
+        return lines[run] + (index - starts[run])

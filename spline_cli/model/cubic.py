@@ -31,6 +31,9 @@ class PiecewiseCubic(Curve):
     with, when they are not 1 (breaks are their running sum; the difference
     of two breaks can differ from h_k in the last bit, and derivatives with
     respect to t divide by h_k itself).  None: np.diff(breaks).
+    absolute_breaks: the breaks are the global parameter itself (knots at
+    x, --knots x), in every run of segments; else a run's breaks start at
+    0 and the global t is the running sum of the intervals before it.
     """
 
     coeffs: np.ndarray
@@ -38,6 +41,7 @@ class PiecewiseCubic(Curve):
     end_point: np.ndarray
     closed: bool = False
     intervals: np.ndarray | None = None
+    absolute_breaks: bool = False
 
     piecewise_cubic = True
 
@@ -75,7 +79,8 @@ class PiecewiseCubic(Curve):
     def segments(self, first: int, stop: int) -> PiecewiseCubic:
         end = self.coeffs[stop, 3] if stop < self.segment_count else self.end_point
         intervals = None if self.intervals is None else self.intervals[first:stop]
-        return PiecewiseCubic(self.coeffs[first:stop], self.breaks[first : stop + 1], end, False, intervals)
+        return PiecewiseCubic(self.coeffs[first:stop], self.breaks[first : stop + 1], end, False, intervals,
+                              self.absolute_breaks)
 
     def evaluate_grid(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
         return horner(self.coeffs[segment][:, None], u[..., None], derivative)

@@ -53,6 +53,9 @@ class Curve:
     #: Whether the segments are cubic polynomials: then ``bezier`` gives their
     #: exact control points (the lecture's direct approach is not piecewise cubic).
     piecewise_cubic = False
+    #: Whether ``breaks`` are the global parameter t itself in any run of
+    #: segments (knots at x), rather than relative to the run's first segment.
+    absolute_breaks = False
 
     segment_count: int
     dims: int

@@ -121,7 +121,7 @@ def sample_curves(
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
         label = curve.curve_id if curve.curve_id is not None else index
-        sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, spec.ends == "closed", total,
+        sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, curve_plan.closed, total,
                                     plan=curve_plan, samples_per_segment=samples))
     dims = {curve.dims for curve in sampled}
     if len(dims) > 1:

@@ -22,7 +22,7 @@ from spline_cli.readers.sources import Warn, decode_text, no_warning
 #: Larger JSON is refused with a clear message (CSV has no such limit).
 MAX_JSON_BYTES = 1 << 30
 JSON_TOO_LARGE = "JSON input is larger than 1 GiB; use CSV for data this large"
-CURVE_OPTION_KEYS = ("type", "tension", "alpha", "ends", "samples")
+CURVE_OPTION_KEYS = ("type", "tension", "alpha", "ends", "knots", "samples")
 CURVE_KEYS = {"points", "tangents", "id", *CURVE_OPTION_KEYS}
 
 

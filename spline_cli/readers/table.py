@@ -234,6 +234,17 @@ class _Group:
         self.tangents = PointStore(tangent_dims) if tangent_dims else None
         self.pending_points: list[list[float]] = []
         self.pending_tangents: list[list[float]] = []
+        self.line_runs: tuple[list[int], list[int]] = ([], [])  # ControlCurve.point_lines
+        self.rows = 0
+        self.next_line = -1
+
+    def lines(self, line: int, rows: int) -> None:
+        """Note that the next ``rows`` points are on lines line, line + 1, ..."""
+        if line != self.next_line:
+            self.line_runs[0].append(self.rows)
+            self.line_runs[1].append(line)
+        self.rows += rows
+        self.next_line = line + rows
 
     def flush(self) -> None:
         if self.pending_points:
@@ -282,6 +293,7 @@ class CsvParser:
         if table.shape[1] != layout.width or not np.isfinite(table).all():
             return False
         group = self._group(self.block, first_line)
+        group.lines(first_line, table.shape[0])  # a block without blank or comment lines: a row a line
         group.points.append(table[:, layout.coords])
         if layout.tangents is not None:
             group.tangents.append(table[:, layout.tangents])
@@ -327,6 +339,7 @@ class CsvParser:
         else:
             key = self.block
         group = self._group(key, number)
+        group.lines(number, 1)
         group.pending_points.append(values)
         if layout.tangents is not None:
             group.pending_tangents.append(
@@ -350,6 +363,7 @@ class CsvParser:
                     tangents=None if group.tangents is None else _settle(group.tangents),
                     curve_id=key if self.layout.id_column is not None else None,
                     line=group.first_line,
+                    point_lines=group.line_runs,
                 )
             )
         return curves
