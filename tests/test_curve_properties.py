@@ -1,6 +1,7 @@
 """Properties of built and sampled curves (docs/reference.md sections 2-4), measured numerically.
 
-Every expectation comes from the tables of docs/reference.md or the lecture's mathematics;
+Every expectation comes from the tables of docs/reference.md (with uniform knots and with
+--knots x) or the lecture's mathematics;
 continuity is measured on the built curves through PiecewiseCubic.evaluate.
 """
 
@@ -72,6 +73,20 @@ SEGMENTS = {
     ("linear", "zero"): None,
 }
 
+#: docs/reference.md section 3, with --knots x (curves y(x)): segments for n points.  None: refused.
+#: closed over x is periodic, the last point repeating the first one a period later: n - 1 segments.
+SEGMENTS_OVER_X = {
+    **{(kind, ends): None for kind in ("catmull-rom", "bspline", "polynomial") for ends in END_POLICIES},
+    ("cardinal", "open"): lambda n: n - 3,
+    **{("cardinal", ends): (lambda n: n - 1) for ends in ("double", "clamped", "closed", "zero")},
+    **{("natural", ends): (lambda n: n - 1) for ends in END_POLICIES},
+    **{(kind, ends): (lambda n: n - 1) for kind in ("hermite", "linear") for ends in ("open", "double", "clamped")},
+    **{(kind, ends): None for kind in ("hermite", "linear") for ends in ("closed", "zero")},
+    **{("monotone", ends): (lambda n: n - 1) for ends in ("open", "double", "clamped", "zero")},
+    ("monotone", "closed"): None,
+}
+TABLES = {"uniform": SEGMENTS, "x": SEGMENTS_OVER_X}
+
 #: docs/reference.md section 3: at least 2 points, 4 for open cardinal, catmull-rom and bspline, 3 for closed.
 MINIMUM_POINTS = {
     (t, e): 3 if e == "closed" else 4 if (e == "open" and t in FOUR_POINT_TYPES) else 2 for t in TYPES for e in ENDS
@@ -84,15 +99,17 @@ def random_points(seed: int, n: int, dims: int = 2) -> np.ndarray:
     return np.random.default_rng(seed).uniform(-10.0, 10.0, size=(n, dims))
 
 
-def test_the_registry_agrees_with_the_reference_table():
+@pytest.mark.parametrize("knots", ["uniform", "x"])
+def test_the_registry_agrees_with_the_reference_table(knots):
     """Segment counts and refusals of every type x end policy, as the reference states them."""
-    assert set(SEGMENTS) == {(kind, ends) for kind in TYPES for ends in ENDS}
-    for (kind, ends), count in SEGMENTS.items():
+    table = TABLES[knots]
+    assert set(table) == {(kind, ends) for kind in TYPES for ends in ENDS}
+    for (kind, ends), count in table.items():
         if count is None:
-            assert refusal(kind, ends) is not None, (kind, ends)
+            assert refusal(kind, ends, knots) is not None, (kind, ends)
         else:
-            assert refusal(kind, ends) is None, (kind, ends)
-            assert [REGISTRY[kind].segment_count(ends, n) for n in (4, 5, 9)] == [count(n) for n in (4, 5, 9)]
+            assert refusal(kind, ends, knots) is None, (kind, ends)
+            assert [REGISTRY[kind].segment_count(ends, n, knots) for n in (4, 5, 9)] == [count(n) for n in (4, 5, 9)]
 
 
 def make_curve(
@@ -102,14 +119,17 @@ def make_curve(
     tension: float = 0.0,
     alpha: float = 0.5,
     tangents: np.ndarray | None = None,
+    knots: str = "uniform",
 ):
     if curve_type == "hermite" and tangents is None:
         tangents = np.random.default_rng(len(points)).normal(size=points.shape) * 3.0
-    if curve_type == "monotone":  # a function of x: the same values, the x in increasing order
+    if curve_type == "monotone" or knots == "x":  # a function of x: the same values, the x in increasing order
         points = np.array(points, dtype=float)
         points[:, 0] = np.sort(points[:, 0])
+        if ends == "closed":  # periodic over x: the last point repeats the first y, a period later
+            points[-1, 1:] = points[0, 1:]
     control = ControlCurve(np.asarray(points, dtype=float), tangents)
-    return build(control, CurveSpec(curve_type, ends, tension, alpha))
+    return build(control, CurveSpec(curve_type, ends, tension, alpha, knots))
 
 
 def size_of(points: np.ndarray) -> float:
@@ -117,25 +137,37 @@ def size_of(points: np.ndarray) -> float:
     return float(np.linalg.norm(points.max(axis=0) - points.min(axis=0)))
 
 
-def interpolated_points(points: np.ndarray, curve_type: str, ends: str) -> np.ndarray:
+def interpolated_points(points: np.ndarray, curve_type: str, ends: str, knots: str = "uniform") -> np.ndarray:
     """Control points an interpolating curve passes through, in order, at samples 0, N, 2N, ...
-    (SPEC 2-3: open four-point curves start at p_1 and end at p_{n-2}; closed ones return to p_0)."""
+    (SPEC 2-3: open four-point curves start at p_1 and end at p_{n-2}; closed ones return to p_0,
+    except over x, where the last point is the first one a period later)."""
     if ends == "open" and curve_type in FOUR_POINT_TYPES:
         return points[1:-1]
-    if ends == "closed":
+    if ends == "closed" and knots == "uniform":
         return np.concatenate([points, points[:1]])
     return points
 
 
-def curve_cases(types, ends=ENDS, alphas=(0.0, 0.5, 1.0)):
-    """(type, ends, alpha) for the allowed combinations, catmull-rom for every alpha."""
+def over_x_points(points: np.ndarray, ends: str) -> np.ndarray:
+    """The points as make_curve hands them to a curve over x (x sorted; closed: one period)."""
+    points = np.array(points, dtype=float)
+    points[:, 0] = np.sort(points[:, 0])
+    if ends == "closed":
+        points[-1, 1:] = points[0, 1:]
+    return points
+
+
+def curve_cases(types, ends=ENDS, alphas=(0.0, 0.5, 1.0), knots=("uniform", "x")):
+    """(type, ends, alpha, knots) for the allowed combinations, catmull-rom for every alpha."""
     cases = []
-    for curve_type in types:
-        for policy in ends:
-            if SEGMENTS[(curve_type, policy)] is None:
-                continue
-            for alpha in alphas if curve_type == "catmull-rom" else (0.5,):
-                cases.append(pytest.param(curve_type, policy, alpha, id=f"{curve_type}-{policy}-a{alpha:g}"))
+    for placement in knots:
+        for curve_type in types:
+            for policy in ends:
+                if TABLES[placement][(curve_type, policy)] is None:
+                    continue
+                for alpha in alphas if curve_type == "catmull-rom" else (0.5,):
+                    name = f"{curve_type}-{policy}-a{alpha:g}" + ("-over-x" if placement == "x" else "")
+                    cases.append(pytest.param(curve_type, policy, alpha, placement, id=name))
     return cases
 
 
@@ -143,18 +175,18 @@ def curve_cases(types, ends=ENDS, alphas=(0.0, 0.5, 1.0)):
 
 
 @pytest.mark.parametrize("n", [4, 5, 9])
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(TYPES))
-def test_segment_count_matches_spec_table(curve_type, ends, alpha, n):
-    curve = make_curve(random_points(n, n), curve_type, ends, alpha=alpha)
-    assert curve.segment_count == SEGMENTS[(curve_type, ends)](n)
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(TYPES))
+def test_segment_count_matches_spec_table(curve_type, ends, alpha, knots, n):
+    curve = make_curve(random_points(n, n), curve_type, ends, alpha=alpha, knots=knots)
+    assert curve.segment_count == TABLES[knots][(curve_type, ends)](n)
 
 
 @pytest.mark.parametrize("samples_per_segment", [1, 3, 16])
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(TYPES))
-def test_sample_count_is_segments_times_samples_plus_one(curve_type, ends, alpha, samples_per_segment):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(TYPES))
+def test_sample_count_is_segments_times_samples_plus_one(curve_type, ends, alpha, knots, samples_per_segment):
     n = 6
-    curve = make_curve(random_points(1, n), curve_type, ends, alpha=alpha)
-    expected = SEGMENTS[(curve_type, ends)](n) * samples_per_segment + 1
+    curve = make_curve(random_points(1, n), curve_type, ends, alpha=alpha, knots=knots)
+    expected = TABLES[knots][(curve_type, ends)](n) * samples_per_segment + 1
     assert sample(curve, samples_per_segment).shape == (expected, 2)
 
 
@@ -166,27 +198,31 @@ def test_polynomial_closed_is_a_data_error(ends):
         make_curve(points, "polynomial", "closed")
 
 
-@pytest.mark.parametrize("curve_type, ends", [(t, e) for t, e in ALLOWED])
-def test_too_few_points_is_a_data_error(curve_type, ends):
-    needed = MINIMUM_POINTS[(curve_type, ends)]
-    make_curve(random_points(3, needed), curve_type, ends)  # enough
+@pytest.mark.parametrize("curve_type, ends, knots",
+                         [(t, e, "uniform") for t, e in ALLOWED] + [(t, e, "x") for (t, e), count in
+                                                                      SEGMENTS_OVER_X.items() if count is not None])
+def test_too_few_points_is_a_data_error(curve_type, ends, knots):
+    needed = MINIMUM_POINTS[(curve_type, ends)]  # the same with --knots x
+    make_curve(random_points(3, needed), curve_type, ends, knots=knots)  # enough
     with pytest.raises(DataError):
-        make_curve(random_points(3, needed - 1), curve_type, ends)
+        make_curve(random_points(3, needed - 1), curve_type, ends, knots=knots)
 
 
 # --- Interpolation and end points ----------------------------------------------------------------
 
 
 @pytest.mark.parametrize("dims", [2, 3])
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases([kind for kind in INTERPOLATING if kind in ANY_POINTS]))
-def test_interpolating_types_pass_through_every_control_point(curve_type, ends, alpha, dims):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(INTERPOLATING))
+def test_interpolating_types_pass_through_every_control_point(curve_type, ends, alpha, knots, dims):
     points = random_points(11, 7, dims)
-    samples = sample(make_curve(points, curve_type, ends, alpha=alpha), SAMPLES)
-    np.testing.assert_array_equal(samples[::SAMPLES], interpolated_points(points, curve_type, ends))
+    if curve_type == "monotone" or knots == "x":
+        points = over_x_points(points, ends)
+    samples = sample(make_curve(points, curve_type, ends, alpha=alpha, knots=knots), SAMPLES)
+    np.testing.assert_array_equal(samples[::SAMPLES], interpolated_points(points, curve_type, ends, knots))
 
 
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(TYPES, ends=["closed"]))
-def test_closed_curve_ends_exactly_where_it_starts(curve_type, ends, alpha):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(TYPES, ends=["closed"], knots=("uniform",)))
+def test_closed_curve_ends_exactly_where_it_starts(curve_type, ends, alpha, knots):
     points = random_points(12, 6)
     curve = make_curve(points, curve_type, ends, alpha=alpha)
     samples = sample(curve, SAMPLES)
@@ -194,6 +230,21 @@ def test_closed_curve_ends_exactly_where_it_starts(curve_type, ends, alpha):
     # and the last segment itself really arrives there
     last = curve.evaluate(np.array([curve.segment_count - 1]), np.array([1.0]))[0]
     np.testing.assert_allclose(last, samples[0], rtol=0, atol=1e-12 * size_of(points))
+
+
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(TYPES, ends=["closed"], knots=("x",)))
+def test_closed_over_x_is_periodic_and_ends_on_the_repeated_point(curve_type, ends, alpha, knots):
+    # docs/reference.md section 3: closed over x is periodic in x, not a loop in the plane.
+    points = over_x_points(random_points(12, 6), ends)
+    curve = make_curve(points, curve_type, ends, alpha=alpha, knots=knots)
+    assert not curve.closed
+    np.testing.assert_array_equal(sample(curve, SAMPLES)[-1], points[-1])
+    last = curve.segment_count - 1
+    orders = (1, 2) if curve_type == "natural" else (1,)
+    for order in orders:  # y and its derivatives in x agree at both ends of the period
+        start = curve.derivative(np.array([0]), np.array([0.0]), order)[0]
+        end = curve.derivative(np.array([last]), np.array([1.0]), order)[0]
+        np.testing.assert_allclose(end, start, rtol=0, atol=1e-11 * max(1.0, float(np.abs(start).max())))
 
 
 @pytest.mark.parametrize("dims", [2, 3])
@@ -296,16 +347,27 @@ def assert_continuous(curve, derivative: int, points: np.ndarray, global_paramet
     np.testing.assert_allclose(before, after, rtol=0, atol=1e-11 * scale)
 
 
-C1_CASES = curve_cases(["hermite", "cardinal", "catmull-rom", "bspline"], alphas=(0.0, 0.5, 1.0))
+C1_CASES = curve_cases(["hermite", "cardinal", "catmull-rom", "bspline", "natural", "monotone"],
+                       alphas=(0.0, 0.5, 1.0))
 
 
 @pytest.mark.parametrize("dims", [2, 3])
-@pytest.mark.parametrize("curve_type, ends, alpha", C1_CASES)
-def test_c1_continuity_at_every_joint(curve_type, ends, alpha, dims):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", C1_CASES)
+def test_c1_continuity_at_every_joint(curve_type, ends, alpha, knots, dims):
     points = random_points(21, 8, dims)
-    curve = make_curve(points, curve_type, ends, alpha=alpha)
+    curve = make_curve(points, curve_type, ends, alpha=alpha, knots=knots)
+    over_t = curve_type in ("catmull-rom", "monotone") or knots == "x"  # continuous in t, not in u
     for derivative in (0, 1):
-        assert_continuous(curve, derivative, points, global_parameter=curve_type == "catmull-rom")
+        assert_continuous(curve, derivative, points, global_parameter=over_t)
+
+
+@pytest.mark.parametrize("dims", [2, 3])
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(["natural"]))
+def test_natural_c2_continuity_at_every_joint(curve_type, ends, alpha, knots, dims):
+    points = random_points(28, 8, dims)
+    curve = make_curve(points, curve_type, ends, alpha=alpha, knots=knots)
+    for derivative in (0, 1, 2):
+        assert_continuous(curve, derivative, points, global_parameter=knots == "x")
 
 
 @pytest.mark.parametrize("tension", [-0.5, 0.5, 1.0])
@@ -452,8 +514,8 @@ COINCIDENT = {
 
 
 @pytest.mark.parametrize("shape", list(COINCIDENT))
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(ANY_POINTS))
-def test_coincident_points_give_finite_output(curve_type, ends, alpha, shape):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(ANY_POINTS, knots=("uniform",)))
+def test_coincident_points_give_finite_output(curve_type, ends, alpha, knots, shape):
     points = COINCIDENT[shape]
     samples = sample(make_curve(points, curve_type, ends, alpha=alpha), SAMPLES)
     assert np.isfinite(samples).all()
@@ -462,22 +524,24 @@ def test_coincident_points_give_finite_output(curve_type, ends, alpha, shape):
 
 
 @pytest.mark.parametrize("shape", list(COINCIDENT))
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases([kind for kind in INTERPOLATING if kind in ANY_POINTS]))
-def test_coincident_points_still_pass_through_every_point(curve_type, ends, alpha, shape):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots",
+                         curve_cases([kind for kind in INTERPOLATING if kind in ANY_POINTS], knots=("uniform",)))
+def test_coincident_points_still_pass_through_every_point(curve_type, ends, alpha, knots, shape):
     points = COINCIDENT[shape]
     samples = sample(make_curve(points, curve_type, ends, alpha=alpha), SAMPLES)
     np.testing.assert_array_equal(samples[::SAMPLES], interpolated_points(points, curve_type, ends))
 
 
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(TYPES))
-def test_huge_offsets_keep_the_wiggle_shape(curve_type, ends, alpha):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(TYPES))
+def test_huge_offsets_keep_the_wiggle_shape(curve_type, ends, alpha, knots):
     rng = np.random.default_rng(41)
     # wiggles on a grid of 1/8, exactly representable next to 1e15 (whose spacing is 1/8)
     wiggles = rng.integers(0, 800, size=(7, 2)) / 8.0
     tangents = rng.integers(-80, 80, size=(7, 2)) / 8.0
+    tangents[tangents[:, 0] == 0.0, 0] = 0.125  # over x a tangent is a slope dy/dx: dx != 0
     offset = np.array([1e15, -1e15])
-    far = sample(make_curve(offset + wiggles, curve_type, ends, alpha=alpha, tangents=tangents), SAMPLES)
-    near = sample(make_curve(wiggles, curve_type, ends, alpha=alpha, tangents=tangents), SAMPLES)
+    far = sample(make_curve(offset + wiggles, curve_type, ends, alpha=alpha, tangents=tangents, knots=knots), SAMPLES)
+    near = sample(make_curve(wiggles, curve_type, ends, alpha=alpha, tangents=tangents, knots=knots), SAMPLES)
     # one rounding to the spacing of 1e15 is all the far curve may lose
     np.testing.assert_allclose(far - offset, near, rtol=0, atol=np.spacing(1e15))
 
@@ -491,12 +555,13 @@ def test_polynomial_with_200_points_gives_finite_output():
 
 
 @pytest.mark.parametrize("factor", [1e-200, 3.0, 1e200])
-@pytest.mark.parametrize("curve_type, ends, alpha", curve_cases(TYPES))
-def test_scaling_the_points_scales_the_curve(curve_type, ends, alpha, factor):
+@pytest.mark.parametrize("curve_type, ends, alpha, knots", curve_cases(TYPES))
+def test_scaling_the_points_scales_the_curve(curve_type, ends, alpha, knots, factor):
     # Every type is scale-equivariant (Catmull-Rom knots all scale by factor^alpha), also where
     # squared chord lengths would overflow or underflow.
     points = random_points(42, 7)
     tangents = random_points(43, 7)
-    scaled = sample(make_curve(points * factor, curve_type, ends, alpha=alpha, tangents=tangents * factor), SAMPLES)
-    plain = sample(make_curve(points, curve_type, ends, alpha=alpha, tangents=tangents), SAMPLES)
+    scaled = sample(make_curve(points * factor, curve_type, ends, alpha=alpha, tangents=tangents * factor,
+                               knots=knots), SAMPLES)
+    plain = sample(make_curve(points, curve_type, ends, alpha=alpha, tangents=tangents, knots=knots), SAMPLES)
     np.testing.assert_allclose(scaled, plain * factor, rtol=0, atol=1e-12 * size_of(points) * factor)

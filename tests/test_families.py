@@ -74,6 +74,37 @@ def test_cyclic_solver_matches_dense_solve(n):
                                atol=1e-12)
 
 
+@pytest.mark.parametrize("n", [3, 4, 11, 200])
+def test_cyclic_solver_with_a_row_of_coefficients_each_matches_dense_solve(n):
+    # the periodic spline over uneven x: lower + upper = 1 per row, diagonal 2, corners a_0 and c_{n-1}
+    lower = RNG.uniform(0.01, 0.99, n)
+    upper = 1.0 - lower
+    rhs = RNG.normal(size=(n, 2))
+    dense = 2.0 * np.eye(n)
+    for row in range(n):
+        dense[row, (row - 1) % n] += lower[row]
+        dense[row, (row + 1) % n] += upper[row]
+    np.testing.assert_allclose(solve_cyclic(lower, 2.0, upper, rhs), np.linalg.solve(dense, rhs), rtol=1e-12,
+                               atol=1e-12)
+
+
+def test_elimination_sweeps_give_the_floats_of_the_row_by_row_recurrence():
+    # Uneven rows (every one different) take whole-array sweeps instead of a Python loop per row.
+    from spline_cli.curves.tridiagonal import ROW_RUNS, elimination
+
+    n = 5000
+    lower, upper = RNG.uniform(0.0, 1.0, n), RNG.uniform(0.0, 1.0, n)
+    diag = 2.0 + RNG.uniform(0.0, 1.0, n)
+    lower[0] = upper[-1] = 0.0
+    pivots, ratios = elimination(lower, diag, upper)
+    assert n > ROW_RUNS
+    previous = 0.0
+    for row in range(n):  # the Thomas algorithm, as written in the textbooks
+        pivot = 1.0 / (diag[row] - lower[row] * previous)
+        previous = upper[row] * pivot
+        assert (pivots[row], ratios[row]) == (pivot, previous), row
+
+
 # ---------------------------------------------------------------- natural
 
 

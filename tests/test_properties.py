@@ -1,11 +1,11 @@
 """Property-based tests (issue 4), run in-process through click's CliRunner.
 
-1. Whatever the input bytes, for every type and end policy: exit code 0 or 1,
+1. Whatever the input bytes, for every type, end policy and --knots: exit code 0 or 1,
    no traceback, and a preexisting output file either replaced by a complete,
    valid output (0) or left byte-identical (1), with no temporary file left.
 2. For any valid finite point set: S*N+1 rows per curve, every value finite,
    interpolating types pass through their points, closed curves end where
-   they start.
+   they start (over x, --knots x: on the repeated point, a period later).
 
 The examples are derandomized so that CI is deterministic.  SPLINE_FUZZ=1
 (`make fuzz`) runs many more examples, randomized; SPLINE_FUZZ_EXAMPLES sets
@@ -32,7 +32,7 @@ from hypothesis import strategies as st
 from lxml import etree
 
 from spline_cli.cli.app import cli
-from spline_cli.common.names import END_POLICIES, coordinate_names
+from spline_cli.common.names import END_POLICIES, KNOTS, coordinate_names
 from spline_cli.common.registry import TYPES as REGISTRY
 
 #: Every type and end policy of the registry: a new type gets every property below.
@@ -60,8 +60,10 @@ def count(name: str) -> None:
     EXAMPLES_RUN[name] = EXAMPLES_RUN.get(name, 0) + 1
 
 
-def segments(curve_type: str, ends: str, n: int) -> int:
+def segments(curve_type: str, ends: str, n: int, knots: str = "uniform") -> int:
     """docs/reference.md section 3's table (tests/test_curve_properties.py checks the registry against it)."""
+    if knots == "x" and ends == "closed":  # periodic over x: the last point is the first one a period later
+        return n - 1
     if curve_type in ("cardinal", "catmull-rom", "bspline"):
         return {"open": n - 3, "double": n - 1, "closed": n, "zero": n - 1,
                 "clamped": n + 1 if curve_type == "bspline" else n - 1}[ends]
@@ -141,12 +143,12 @@ def check_valid_output(output: bytes, fmt: str) -> None:
 
 
 options = st.tuples(st.sampled_from(TYPES), st.sampled_from(ENDS), st.sampled_from(FORMATS),
-                    st.sampled_from(["3", "1"]))
+                    st.sampled_from(["3", "1"]), st.sampled_from(KNOTS))
 
 
 def arguments(choice) -> tuple[list[str], str]:
-    curve_type, ends, fmt, samples = choice
-    return ["-t", curve_type, "-e", ends, "-n", samples, "--to", fmt, "-q"], fmt
+    curve_type, ends, fmt, samples, knots = choice
+    return ["-t", curve_type, "-e", ends, "--knots", knots, "-n", samples, "--to", fmt, "-q"], fmt
 
 
 # ---------------------------------------------------------------- 1. any input: 0 or 1, never a crash
@@ -227,6 +229,7 @@ def near_valid_json(draw) -> bytes:
         {"points": points},
         optional={"tangents": points, "id": st.one_of(st.text(max_size=6), JSON_NUMBERS, JSON_ANY),
                   "type": st.sampled_from([*TYPES, "spiral", 3]), "ends": st.sampled_from([*ENDS, None]),
+                  "knots": st.sampled_from([*KNOTS, "chordal", 1]),
                   "tension": JSON_NUMBERS, "alpha": JSON_NUMBERS, "samples": st.one_of(st.integers(-2, 6), JSON_ANY),
                   "extra": JSON_ANY})
     document = draw(st.one_of(points, curve, st.fixed_dictionaries({"curves": st.one_of(st.lists(curve, max_size=3),
@@ -273,29 +276,36 @@ COORDINATES = st.one_of(st.sampled_from([0.0, 1.0, -2.5, 3.0]),
 @st.composite
 def valid_curves(draw):
     curve_type = draw(st.sampled_from(TYPES))
-    ends = draw(st.sampled_from(REGISTRY[curve_type].ends))
+    knots = draw(st.sampled_from(REGISTRY[curve_type].knots))
+    ends = draw(st.sampled_from(REGISTRY[curve_type].ends_with(knots)))
     dims = draw(st.integers(2, 3))
-    minimum = REGISTRY[curve_type].minimum_points(ends)
+    minimum = REGISTRY[curve_type].minimum_points(ends, knots)
     point = st.lists(COORDINATES, min_size=dims, max_size=dims)
     curves = draw(st.lists(st.lists(point, min_size=minimum, max_size=9), min_size=1, max_size=3))
-    if curve_type == "monotone":  # a function of x: x strictly increasing, the other coordinates as drawn
-        curves = [[[float(index), *rest] for index, (_, *rest) in enumerate(points)] for points in curves]
+    if curve_type == "monotone" or knots == "x":  # a function of x: x strictly increasing, the rest as drawn
+        steps = draw(st.sampled_from([1.0, 0.001, 1e5]))
+        curves = [[[index * steps, *rest] for index, (_, *rest) in enumerate(points)] for points in curves]
+        if ends == "closed":  # one period: the last point repeats the first y
+            curves = [[*points[:-1], [points[-1][0], *points[0][1:]]] for points in curves]
     tangents = [draw(st.lists(point, min_size=len(points), max_size=len(points))) for points in curves]
+    if knots == "x":  # a tangent is a slope dy/dx: dx != 0
+        tangents = [[[dx or 1.0, *rest] for dx, *rest in given] for given in tangents]
     alpha = draw(st.sampled_from([0.0, 0.5, 1.0]))
-    return curve_type, ends, alpha, dims, curves, tangents
+    return curve_type, ends, alpha, knots, dims, curves, tangents
 
 
 @bounded(300)
 @given(case=valid_curves(), samples=st.integers(1, 6))
 def test_valid_points_give_s_times_n_plus_1_finite_rows_through_the_points(case, samples):
     count("valid points")
-    curve_type, ends, alpha, dims, curves, tangents = case
+    curve_type, ends, alpha, knots, dims, curves, tangents = case
     names = ["x", "y", "z"][:dims]
     header = ",".join(["curve", *names, *("d" + name for name in names)])
     rows = [header] + [",".join([f"c{index}", *map(repr, point), *map(repr, tangent)])
                        for index, (points, given_tangents) in enumerate(zip(curves, tangents, strict=True))
                        for point, tangent in zip(points, given_tangents, strict=True)]
-    args = ["-t", curve_type, "-e", ends, "--alpha", str(alpha), "-n", str(samples), "--to", "json", "-q"]
+    args = ["-t", curve_type, "-e", ends, "--alpha", str(alpha), "--knots", knots, "-n", str(samples), "--to", "json",
+            "-q"]
     code, stderr, output = run("in.csv", ("\n".join(rows) + "\n").encode(), args, "json")
     assert (code, stderr) == (0, ""), stderr
     document = json.loads(output)
@@ -303,15 +313,15 @@ def test_valid_points_give_s_times_n_plus_1_finite_rows_through_the_points(case,
     for curve, points in zip(document["curves"], curves, strict=True):
         sampled = np.array(curve["points"], dtype=float)
         n = len(points)
-        assert sampled.shape == (segments(curve_type, ends, n) * samples + 1, dims)
+        assert sampled.shape == (segments(curve_type, ends, n, knots) * samples + 1, dims)
         assert np.isfinite(sampled).all()
-        if ends == "closed":
+        if ends == "closed" and knots == "uniform":
             assert sampled[-1].tolist() == sampled[0].tolist()
         if curve_type in INTERPOLATING:
             through = np.array(points, dtype=float)
             if ends == "open" and curve_type in ("cardinal", "catmull-rom"):
                 through = through[1:-1]
-            elif ends == "closed":
+            elif ends == "closed" and knots == "uniform":
                 through = np.concatenate([through, through[:1]])
             np.testing.assert_array_equal(sampled[::samples], through + 0.0)
 

@@ -22,7 +22,7 @@ NEGLIGIBLE = 2.0**-104
 ROW_RUNS = 64
 
 
-def _elimination(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def elimination(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The Thomas algorithm's pivots 1 / (b_i - a_i c'_{i-1}) and modified
     super-diagonal c'_i = c_i * pivot_i, shape (n,) each.
 
@@ -54,7 +54,7 @@ def _elimination(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray) -> tupl
 
 
 def _elimination_by_sweeps(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The pivots and ratios of ``_elimination``, every row at once.
+    """The pivots and ratios of ``elimination``, every row at once.
 
     Each sweep computes ratio_i = c_i / (b_i - a_i ratio_{i-1}) for all rows
     from the previous sweep's ratios (ratio_{-1} = 0), until a sweep changes
@@ -107,7 +107,7 @@ def solve_tridiagonal(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, rh
     lower = np.asarray(lower, dtype=float).copy()
     upper = np.asarray(upper, dtype=float).copy()
     lower[0], upper[-1] = 0.0, 0.0
-    pivots, ratios = _elimination(lower, np.asarray(diag, dtype=float), upper)
+    pivots, ratios = elimination(lower, np.asarray(diag, dtype=float), upper)
     forward = linear_recurrence(-lower * pivots, pivots[:, None] * rhs)
     return linear_recurrence(-ratios[::-1], forward[::-1])[::-1]
 
