@@ -398,3 +398,39 @@ def test_the_python_api_builds_over_x_as_the_command_line_does():
     assert curve.build().knots == "x" and curve.build(knots="uniform").knots == "uniform"
     with pytest.raises(spline_cli.DataError, match="applies to hermite, cardinal"):
         spline_cli.build(points, type="bspline", knots="x")
+
+
+# ---------------------------------------------------------------- points on disk, checks in blocks
+
+
+@pytest.mark.parametrize("kind, ends", [("cardinal", "closed"), ("cardinal", "double"), ("hermite", "open"),
+                                        ("linear", "clamped"), ("natural", "closed"), ("monotone", "zero")])
+def test_points_spilled_to_disk_give_the_same_curve_over_x(kind, ends):
+    from spline_cli.readers.store import PointStore
+
+    points = series(30, 50) if ends != "closed" else periodic(series(30, 50))
+    tangents = uneven_tangents(31, 50) if kind == "hermite" else None
+    stores = []
+    for rows in (points, tangents):
+        store = None
+        if rows is not None:
+            store = PointStore(2, spill_rows=8)
+            for first in range(0, 50, 7):
+                store.append(rows[first : first + 7])
+            assert store.spilled
+        stores.append(store)
+    spec = CurveSpec(kind, ends, knots="x")
+    from_disk = sample(build(ControlCurve(stores[0], stores[1]), spec), N)
+    np.testing.assert_array_equal(from_disk, sample(build(ControlCurve(points, tangents), spec), N))
+
+
+@pytest.mark.parametrize("bad", [3, 4, 5, 9])
+def test_x_is_checked_across_the_blocks_it_is_read_in(monkeypatch, bad):
+    from spline_cli.curves import over_x
+
+    monkeypatch.setattr(over_x, "CHECK_ROWS", 4)
+    points = series(32, 12)
+    points[bad, 0] = points[bad - 1, 0]  # point `bad` does not move on in x
+    with pytest.raises(spline_cli.DataError, match=f"point {bad} has x = "):
+        over_x.check_increasing_x(ControlCurve(points), "cardinal with --knots x")
+    over_x.check_increasing_x(ControlCurve(series(32, 12)), "cardinal with --knots x")

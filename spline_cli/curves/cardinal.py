@@ -57,11 +57,12 @@ def plan(curve: ControlCurve, spec: CurveSpec, segments: int, tension: float | N
     """``tension``: overrides the spec's (uniform Catmull-Rom is tension 0)."""
     tension = spec.tension if tension is None else tension
     if spec.knots == "x":
-        points = check_increasing_x(curve, "cardinal with --knots x")
+        check_increasing_x(curve, "cardinal with --knots x")
         if spec.ends == "closed":
-            check_periodic(curve, points, "cardinal with --knots x")
-        return LocalPlan(points, None, window_padding(spec.ends, over_x=True), 4, cardinal_over_x_segments(tension),
-                         segments, False, knots_at_x=True)
+            check_periodic(curve, "cardinal with --knots x")
+        padding = window_padding(spec.ends, over_x=True)
+        return LocalPlan(curve.points, None, padding, 4, cardinal_over_x_segments(tension), segments, False,
+                         knots_at_x=True)
     matrix = M_Cardinal(cardinal_scale(tension))
     return LocalPlan(curve.points, None, window_padding(spec.ends), 4, matrix_segments(matrix, 1.0), segments,
                      spec.ends == "closed")

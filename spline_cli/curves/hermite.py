@@ -13,7 +13,7 @@ import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.curves.base import CurveSpec, LocalPlan, pair_padding
-from spline_cli.curves.over_x import check_increasing_x
+from spline_cli.curves.over_x import CHECK_ROWS, check_increasing_x
 from spline_cli.model.basis import M_Hermite, apply_basis
 from spline_cli.model.control import ControlCurve
 
@@ -62,6 +62,17 @@ def slope_pairs(points: np.ndarray, tangents: np.ndarray | None) -> tuple[np.nda
     return coeffs, intervals
 
 
+def _check_slopes(curve: ControlCurve) -> None:
+    """Over x every tangent needs dx != 0 (a slope dy/dx); read CHECK_ROWS at a time."""
+    tangents = curve.tangents
+    for first in range(0, tangents.shape[0], CHECK_ROWS):
+        vertical = np.flatnonzero(np.asarray(tangents[first : first + CHECK_ROWS], dtype=float)[:, 0] == 0.0)
+        if vertical.size:
+            i = first + int(vertical[0])
+            raise DataError(f"hermite with --knots x reads a tangent (dx, dy) as the slope dy/dx: point {i}'s"
+                            " tangent has dx = 0", line=curve.line_of(i))
+
+
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     points = curve.points
     if curve.tangents is None:
@@ -69,13 +80,9 @@ def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     if tuple(curve.tangents.shape) != tuple(points.shape):
         raise DataError(f"hermite needs one tangent per point: {len(curve.tangents)} tangents for {len(points)} points")
     if spec.knots == "x":
-        points = check_increasing_x(curve, "hermite with --knots x")
-        tangents = np.asarray(curve.tangents, dtype=float)
-        vertical = np.flatnonzero(tangents[:, 0] == 0.0)
-        if vertical.size:
-            i = int(vertical[0])
-            raise DataError(f"hermite with --knots x reads a tangent (dx, dy) as the slope dy/dx: point {i}'s"
-                            f" tangent has dx = 0", line=curve.line_of(i))
-        return LocalPlan(points, tangents, pair_padding(False), 2, slope_pairs, segments, False, knots_at_x=True)
+        check_increasing_x(curve, "hermite with --knots x")
+        _check_slopes(curve)
+        return LocalPlan(points, curve.tangents, pair_padding(False), 2, slope_pairs, segments, False,
+                         knots_at_x=True)
     closed = spec.ends == "closed"
     return LocalPlan(points, curve.tangents, pair_padding(closed), 2, hermite_pairs, segments, closed)

@@ -24,7 +24,8 @@ def linear_pairs_over_x(points: np.ndarray, tangents: np.ndarray | None) -> tupl
 
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     if spec.knots == "x":
-        points = check_increasing_x(curve, "linear with --knots x")
-        return LocalPlan(points, None, pair_padding(False), 2, linear_pairs_over_x, segments, False, knots_at_x=True)
+        check_increasing_x(curve, "linear with --knots x")
+        return LocalPlan(curve.points, None, pair_padding(False), 2, linear_pairs_over_x, segments, False,
+                         knots_at_x=True)
     closed = spec.ends == "closed"
     return LocalPlan(curve.points, None, pair_padding(closed), 2, linear_pairs, segments, closed)

@@ -92,9 +92,10 @@ def natural_slopes(points: np.ndarray, ends: str) -> np.ndarray:
 
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     if spec.knots == "x":
-        points = check_increasing_x(curve, "natural with --knots x")
+        check_increasing_x(curve, "natural with --knots x")
         if spec.ends == "closed":
-            check_periodic(curve, points, "natural with --knots x")
+            check_periodic(curve, "natural with --knots x")
+        points = np.asarray(curve.points, dtype=float)  # a global solve: every point at once
         with np.errstate(all="ignore"):  # an overflow is reported when sampled
             tangents = unit_x_tangents(natural_slopes(points, spec.ends))
         return LocalPlan(points, tangents, pair_padding(False), 2, slope_pairs, segments, False, knots_at_x=True)

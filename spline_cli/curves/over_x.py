@@ -23,34 +23,40 @@ from spline_cli.common.errors import DataError
 from spline_cli.common.names import coordinate_names
 from spline_cli.model.control import ControlCurve
 
-
-def check_increasing_x(curve: ControlCurve, who: str) -> np.ndarray:
-    """The curve's points (n, dims) as floats, once x (the first coordinate)
-    is checked to increase strictly; else a DataError at the input line of
-    the first point whose x is not greater than its predecessor's."""
-    points = np.asarray(curve.points, dtype=float)
-    x = points[:, 0]
-    bad = np.flatnonzero(~(x[1:] > x[:-1]))
-    if bad.size:
-        i = int(bad[0]) + 1
-        raise DataError(
-            f"{who} needs strictly increasing x (the first coordinate): point {i} has x = {float(x[i])!r},"
-            f" not greater than point {i - 1}'s x = {float(x[i - 1])!r}",
-            line=curve.line_of(i),
-        )
-    return points
+#: Points checked at a time (a point store spilled to disk is read a block at a time).
+CHECK_ROWS = 1 << 18
 
 
-def check_periodic(curve: ControlCurve, points: np.ndarray, who: str) -> None:
+def check_increasing_x(curve: ControlCurve, who: str) -> None:
+    """x (the first coordinate) must increase strictly; else a DataError at
+    the input line of the first point whose x is not greater than its
+    predecessor's.  Reads CHECK_ROWS points at a time."""
+    points = curve.points
+    for first in range(0, max(1, points.shape[0] - 1), CHECK_ROWS):
+        x = np.asarray(points[first : first + CHECK_ROWS + 1], dtype=float)[:, 0]  # one row of overlap
+        bad = np.flatnonzero(~(x[1:] > x[:-1]))
+        if bad.size:
+            at = int(bad[0]) + 1
+            i = first + at
+            raise DataError(
+                f"{who} needs strictly increasing x (the first coordinate): point {i} has x = {float(x[at])!r},"
+                f" not greater than point {i - 1}'s x = {float(x[at - 1])!r}",
+                line=curve.line_of(i),
+            )
+
+
+def check_periodic(curve: ControlCurve, who: str) -> None:
     """Closed over x is periodic: the last point must repeat the first one's
     coordinates after x (exactly), at a later x."""
-    first, last = points[0, 1:], points[-1, 1:]
+    count = curve.points.shape[0]
+    first = np.asarray(curve.points[0:1], dtype=float)[0, 1:]
+    last = np.asarray(curve.points[count - 1 : count], dtype=float)[0, 1:]
     if not np.array_equal(first, last):
-        names = ", ".join(coordinate_names(points.shape[1])[1:])
+        names = ", ".join(coordinate_names(curve.dims)[1:])
         raise DataError(
             f"{who} --ends closed is periodic in x: the last point must repeat the first point's {names}"
             f" one period later (as scipy's bc_type='periodic'), got {last.tolist()} for {first.tolist()}",
-            line=curve.line_of(points.shape[0] - 1),
+            line=curve.line_of(count - 1),
         )
 
 
