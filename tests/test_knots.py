@@ -434,3 +434,22 @@ def test_x_is_checked_across_the_blocks_it_is_read_in(monkeypatch, bad):
     with pytest.raises(spline_cli.DataError, match=f"point {bad} has x = "):
         over_x.check_increasing_x(ControlCurve(points), "cardinal with --knots x")
     over_x.check_increasing_x(ControlCurve(series(32, 12)), "cardinal with --knots x")
+
+
+def test_info_over_x_does_not_depend_on_the_chunks():
+    import io
+
+    from spline_cli.analysis.info import inspect_curves, write_json
+    from spline_cli.pipeline.convert import ConvertOptions
+
+    control = ControlCurve(series(33, 60))
+    reports = []
+    for chunk in (4096, 7):
+        options = ConvertOptions(settings={"type": "cardinal", "ends": "zero", "tension": 0.0, "alpha": 0.5,
+                                           "knots": "x", "samples": 16})
+        stream = io.BytesIO()
+        write_json(stream, inspect_curves([control], options, chunk_segments=chunk))
+        reports.append(stream.getvalue())
+    assert reports[0] == reports[1]
+    joints = json.loads(reports[0])["curves"][0]["continuity"]["joints"]
+    assert [joint["t"] for joint in joints] == control.points[1:-1, 0].tolist()

@@ -23,7 +23,7 @@ import click
 
 from spline_cli.cli.params import Colour, FiniteFloat, ShowList
 from spline_cli.common.names import DEFAULTS, END_POLICIES, INPUT_FORMATS, KNOTS, SVG_STYLES
-from spline_cli.common.registry import CURVE_TYPES
+from spline_cli.common.registry import CURVE_TYPES, TYPES
 
 Command = TypeVar("Command", bound=Callable[..., Any])
 
@@ -56,7 +56,9 @@ CURVE_SETTINGS = {
                           help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
     "knots": click.option("--knots", type=click.Choice(KNOTS), default=DEFAULTS["knots"], show_default=True,
                           help="Where the knots lie: uniform (t = 0, 1, 2, ...), or x, the first coordinate: the"
-                               " curve y(x) for data with uneven x (cardinal, hermite, linear, natural, monotone)."),
+                               " curve y(x) for data with uneven x ("
+                               + ", ".join(name for name, record in TYPES.items() if record.over_x is not None)
+                               + ")."),
     "ends": click.option("-e", "--ends", type=click.Choice(END_POLICIES), default=DEFAULTS["ends"], show_default=True,
                          help="End policy (listed in spline-cli convert --help)."),
     "samples": click.option("-n", "--samples", type=click.IntRange(min=1), default=DEFAULTS["samples"],

@@ -6,20 +6,22 @@ non-uniform cardinal slope
 
     m_k = (1 - t) (y_{k+1} - y_{k-1}) / (x_{k+1} - x_{k-1}),
 
-the uniform D_k = s (p_{k+1} - p_{k-1}) divided by half the knot span t_{k+1}
-- t_{k-1} (1 for uniform knots).  Per unit of u that is h_{k-1} m_k on the
-segment before p_k and h_k m_k after it: the uniform tangent times 2 h /
-(h_{k-1} + h_k), Kochanek and Bartels' adjustment for uneven steps (1984,
-with their bias and continuity 0), so dy/dx is continuous.  The end policies keep their phantom
-points and give each the knot a uniform phantom has: one knot interval
-before the end, x_{-1} = x_0 - h_0 = 2 x_0 - x_1 (and after it at the other
-end).  So ``double`` and ``clamped`` (y_{-1} = y_0) give m_0 = (1 - t) (y_1
-- y_0) / (2 h_0) = s (y_1 - y_0) / h_0, s times the end secant, which is the
-uniform end tangent s (p_1 - p_0) when h_0 = 1; ``zero`` (y_{-1} = y_1)
-gives m_0 = 0, a flat end; ``closed`` is periodic in x, the neighbours of
-the ends taken one period P = x_{n-1} - x_0 round (p_{-1} = p_{n-2} - P, p_n
-= p_1 + P), the last point repeating the first.  With x_i = i (unit steps)
-and t = 0 the curve is the uniform one; for any t, y(u) is.
+the uniform D_k = s (p_{k+1} - p_{k-1}) divided by half the knot span
+t_{k+1} - t_{k-1} (1 for uniform knots).  Per unit of u that is h_{k-1} m_k
+on the segment before p_k and h_k m_k after it: the uniform tangent times
+2 h / (h_{k-1} + h_k), Kochanek and Bartels' adjustment for uneven steps
+(1984, with their bias and continuity 0), so dy/dx is continuous.
+
+The end policies keep their phantom points and give each the knot a uniform
+phantom has, one knot interval beyond the end: x_{-1} = x_0 - h_0 =
+2 x_0 - x_1 (likewise after x_{n-1}).  So ``double`` and ``clamped``
+(y_{-1} = y_0) give m_0 = (1 - t) (y_1 - y_0) / (2 h_0) = s (y_1 - y_0) / h_0,
+s times the end secant, which is the uniform end tangent s (p_1 - p_0) when
+h_0 = 1; ``zero`` (y_{-1} = y_1) gives m_0 = 0, a flat end; ``closed`` is
+periodic in x, the neighbours of the ends taken one period P = x_{n-1} - x_0
+round (p_{-1} = p_{n-2} - P, p_n = p_1 + P), the last point repeating the
+first.  With x_i = x_0 + i (unit steps) and t = 0 the curve is the uniform
+one; for any t, y(u) is.
 """
 
 from __future__ import annotations
