@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from scipy.integrate import quad
-from scipy.interpolate import BarycentricInterpolator, BSpline, CubicHermiteSpline
+from scipy.interpolate import BarycentricInterpolator, BSpline, CubicHermiteSpline, CubicSpline
 
 from spline_cli.analysis.diff import parse_output
 from spline_cli.analysis.fields import LENGTH_BLOCK
@@ -101,6 +101,24 @@ def test_derivatives_agree_with_central_finite_differences_of_the_samples(kind):
         second = (got["d" + axis][inner + 1] - got["d" + axis][inner - 1]) / dt
         assert np.max(np.abs(first - got["d" + axis][inner])) < 1e-4 * speed_scale
         assert np.max(np.abs(second - got["dd" + axis][inner])) < 1e-3 * acceleration_scale
+
+
+def test_fields_over_x_are_those_of_the_graph_of_scipys_cubic_spline():
+    # --knots x: t is x, dx = 1, dy and ddy are y'(x) and y''(x), the curvature of a graph is
+    # y'' / (1 + y'^2)^(3/2), and s is the integral of sqrt(1 + y'^2) dx from x_0.
+    x = np.cumsum(RNG.uniform(0.1, 4.0, size=9))
+    points = np.column_stack([x, 3.0 * np.sin(x)])
+    got = fields_of(points, "-t", "natural", "--knots", "x", "-n", "7")
+    spline = CubicSpline(x, points[:, 1], bc_type="natural")
+    np.testing.assert_array_equal(got["t"], got["x"])
+    assert np.all(got["dx"] == 1.0) and np.all(got["ddx"] == 0.0)
+    slope, bend = spline.derivative(1)(got["x"]), spline.derivative(2)(got["x"])
+    assert np.allclose(got["dy"], slope, rtol=1e-11, atol=1e-11)
+    assert np.allclose(got["ddy"], bend, rtol=1e-10, atol=1e-10)
+    assert np.allclose(got["curvature"], bend / (1.0 + slope**2) ** 1.5, rtol=1e-10, atol=1e-10)
+    length = [quad(lambda t: float(np.sqrt(1.0 + spline.derivative(1)(t) ** 2)), x[0], end, epsabs=1e-12,
+                   epsrel=1e-12, points=x[(x > x[0]) & (x < end)], limit=200)[0] for end in got["x"]]
+    assert np.allclose(got["s"], length, rtol=1e-10, atol=1e-10)
 
 
 def test_speed_is_the_length_of_the_first_derivative():

@@ -52,6 +52,29 @@ def test_every_step_is_the_spacing_in_arc_length_by_scipy_quad():
         assert step == pytest.approx(0.75, rel=1e-8)
 
 
+@pytest.mark.parametrize("spec", [{"curve_type": "natural", "knots": "x"},
+                                  {"curve_type": "cardinal", "ends": "closed", "knots": "x"}])
+def test_every_step_over_x_is_the_spacing_in_arc_length_by_scipy_quad(spec):
+    x = np.cumsum(np.random.default_rng(8).uniform(0.01, 3.0, size=400))
+    data = np.column_stack([x, WALK[:400, 1]])
+    data[-1, 1] = data[0, 1]  # one period, for closed over x
+    points, segment, u = streamed(data, 0.75, **spec)
+    curve = plan(ControlCurve(data), CurveSpec(**spec)).build()
+    assert points[-1].tolist() == data[-1].tolist()  # over x a closed curve ends a period later
+
+    def length(k: int, a: float, b: float) -> float:
+        return quad(lambda t: float(curve.speed_grid(np.array([k]), np.array([[t]]))[0, 0]), a, b,
+                    epsabs=1e-13, epsrel=1e-13, limit=200)[0]
+
+    for j in np.random.default_rng(2).integers(0, len(u) - 2, size=30).tolist():
+        (k0, u0), (k1, u1) = (segment[j], u[j]), (segment[j + 1], u[j + 1])
+        if k0 == k1:
+            step = length(k0, u0, u1)
+        else:
+            step = length(k0, u0, 1.0) + sum(length(k, 0.0, 1.0) for k in range(k0 + 1, k1)) + length(k1, 0.0, u1)
+        assert step == pytest.approx(0.75, rel=1e-8)
+
+
 def test_the_last_sample_is_the_end_point_and_a_closed_curve_returns_to_its_start():
     points, segment, u = streamed(WALK[:500], 0.5, ends="closed")
     assert points[-1].tolist() == points[0].tolist()

@@ -78,11 +78,26 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize(("kind", "ends", "points", "e"), CASES,
-                         ids=[f"{case[0]}-{case[1]}-{index}" for index, case in enumerate(CASES)])
-def test_the_pooled_search_chooses_the_rules_chords(kind, ends, points, e, monkeypatch):
+#: Curves over x (--knots x): uneven x, a period for closed.
+UNEVEN_X = np.cumsum(RNG.random(150) * 3.0 + 0.01)
+PERIOD = np.column_stack([UNEVEN_X[:60], np.append(WALK[1200:1259, 1], WALK[1200, 1])])
+OVER_X_CASES = [
+    ("natural", "clamped", np.column_stack([UNEVEN_X[:100], WALK[1300:1400, 1]]), 1e-3),
+    ("natural", "closed", PERIOD, 1e-3),
+    ("cardinal", "closed", PERIOD, 1e-4),
+    ("cardinal", "zero", np.column_stack([UNEVEN_X[:80], WALK[1400:1480, 1]]), 1e-3),
+    ("hermite", "clamped", np.column_stack([UNEVEN_X[:70], WALK[1500:1570, 1]]), 1e-3),
+    ("monotone", "clamped", np.column_stack([UNEVEN_X[:90], WALK[1600:1690, 1]]), 1e-3),
+]
+
+
+@pytest.mark.parametrize(("kind", "ends", "points", "e", "knots"),
+                         [(*case, "uniform") for case in CASES] + [(*case, "x") for case in OVER_X_CASES],
+                         ids=[f"{case[0]}-{case[1]}-{index}" for index, case in enumerate(CASES)]
+                         + [f"{case[0]}-{case[1]}-over-x-{index}" for index, case in enumerate(OVER_X_CASES)])
+def test_the_pooled_search_chooses_the_rules_chords(kind, ends, points, e, knots, monkeypatch):
     tangents = np.gradient(points, axis=0) if kind == "hermite" else None
-    curve_plan = plan(ControlCurve(points, tangents), CurveSpec(kind, ends))
+    curve_plan = plan(ControlCurve(points, tangents), CurveSpec(kind, ends, knots=knots))
     curve = curve_plan.build()
     segment, u = reference(curve, e)
     expected = np.concatenate([curve.evaluate(segment, u), curve.end_point[None, :]])
