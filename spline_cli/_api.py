@@ -690,7 +690,9 @@ def _positive(value: Any, name: str) -> float:
 
 
 def read(source: str | os.PathLike[str] | bytes, format: str | None = None, *,
-         hermite: bool = False) -> list[ControlPoints]:
+         hermite: bool = False, columns: str | Sequence[str | int] | None = None,
+         tangent_columns: str | Sequence[str | int] | None = None,
+         id_column: str | int | None = None) -> list[ControlPoints]:
     """Read the control curves of an input, as ``spline-cli convert`` reads them.
 
     Parameters
@@ -703,6 +705,17 @@ def read(source: str | os.PathLike[str] | bytes, format: str | None = None, *,
     hermite : bool, default False
         Read a table without a header as coordinates then as many tangent
         columns (as ``--type hermite`` does); a header's dx, dy are always tangents.
+    columns : str or sequence of str and int, optional
+        The coordinate columns (``--columns``): header names or JSON keys
+        (any case), or column numbers counting from 1, as ``"year,mean"``,
+        ``["x (mm)", "y (mm)"]`` or ``[3, 4]``.  Default: x, y (z) by name,
+        or every column of a table without a header.
+    tangent_columns : str or sequence of str and int, optional
+        The tangent columns (``--tangent-columns``), as many as the
+        coordinates, or ``"none"``.  Default: dx, dy (dz) by name.
+    id_column : str or int, optional
+        The column whose value names each row's curve (``--id-column``), or
+        ``"none"``.  Default: a ``curve`` or ``id`` column.
 
     Returns
     -------
@@ -722,16 +735,24 @@ def read(source: str | os.PathLike[str] | bytes, format: str | None = None, *,
     >>> curves = spline_cli.read(b"curve,x,y\\na,0,0\\na,1,2\\nb,5,5\\nb,6,4\\nb,7,5\\n")
     >>> [(curve.id, curve.points.shape) for curve in curves]
     [('a', (2, 2)), ('b', (3, 2))]
+    >>> [curve] = spline_cli.read(b"year,mean,unc\\n1959,315.98,0.12\\n1960,316.91,0.12\\n", columns="year,mean")
+    >>> curve.points.tolist()
+    [[1959.0, 315.98], [1960.0, 316.91]]
     """
+    from spline_cli.common.columns import column_choice
     from spline_cli.readers.files import parse_bytes, read_curves
 
     if format is not None and format not in INPUT_FORMATS:
         raise DataError(f"unknown input format {format!r} (one of {', '.join(INPUT_FORMATS)})")
+    try:
+        choice = column_choice(columns, tangent_columns, id_column)
+    except ValueError as error:
+        raise DataError(str(error)) from None
     messages: list[str] = []
     if isinstance(source, (bytes, bytearray, memoryview)):
-        curves = parse_bytes(bytes(source), "<bytes>", format, hermite, messages.append)
+        curves = parse_bytes(bytes(source), "<bytes>", format, hermite, messages.append, columns=choice)
     else:
-        curves = read_curves(os.fspath(source), format, hermite, messages.append)
+        curves = read_curves(os.fspath(source), format, hermite, messages.append, columns=choice)
     for message in messages:
         warnings.warn(message, UserWarning, stacklevel=2)
     return [ControlPoints(np.asarray(curve.points, dtype=float),

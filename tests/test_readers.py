@@ -77,7 +77,7 @@ def test_csv_header_with_z_gives_three_dimensions():
 
 
 def test_csv_header_without_x_and_y_is_an_error():
-    with pytest.raises(DataError, match="'x' and 'y'") as caught:
+    with pytest.raises(DataError, match="no x,y columns in the header") as caught:
         parse_csv("a,b\n1,2\n")
     assert caught.value.line == 1
 
@@ -260,7 +260,7 @@ def test_csv_first_row_mixing_numbers_with_no_column_name_is_data_with_a_typo(te
 
 
 def test_csv_first_row_mixing_numbers_and_column_names_is_a_header():
-    with pytest.raises(DataError, match="'x' and 'y'"):
+    with pytest.raises(DataError, match=r"no x,y columns in the header \(found: x, 2\)"):
         parse_csv("x,2\n1,1\n")
 
 

@@ -72,7 +72,7 @@ def test_an_unforeseen_exception_in_the_builder_is_an_internal_error_without_tra
 def test_an_unforeseen_exception_in_the_reader_is_an_internal_error(workdir, monkeypatch):
     from spline_cli.readers import files
 
-    def broken(text, warn):
+    def broken(*args, **kwargs):
         raise KeyError("points")
 
     monkeypatch.setattr(files, "parse_json", broken)

@@ -12,7 +12,7 @@ import sys
 import click
 
 from spline_cli.cli.helptext import EXAMPLES
-from spline_cli.cli.options import curve_options, explicit_settings
+from spline_cli.cli.options import column_choice, column_options, curve_options, explicit_settings
 from spline_cli.cli.params import FiniteFloat, exit_codes, warner
 from spline_cli.common.names import CONTINUITY_TOLERANCE, INFO_MAX_SAMPLES
 
@@ -60,6 +60,7 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
 @click.command(epilog=EXAMPLES["info"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
+@column_options
 @click.option("--json", "as_json", is_flag=True, help="Write the report as JSON (for machines).")
 @click.option("--tolerance", type=FiniteFloat(0.0), default=CONTINUITY_TOLERANCE, show_default=True,
               help="Relative tolerance of the continuity and convex hull verdicts.")
@@ -68,7 +69,8 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
-def info(ctx: click.Context, inputs, settings, input_format, as_json, tolerance, max_samples, quiet, debug) -> None:
+def info(ctx: click.Context, inputs, settings, input_format, columns, as_json, tolerance, max_samples, quiet,
+         debug) -> None:
     """Report what each curve in INPUT files (or stdin) really is: type, end
     policy, control points, segments, bounding box, arc length, the
     continuity measured at every joint, and for a B-spline whether every
@@ -78,13 +80,15 @@ def info(ctx: click.Context, inputs, settings, input_format, as_json, tolerance,
     Continuity at a joint is the highest k (up to 2) for which the curve is
     C^k there, with derivatives taken with respect to the global parameter t;
     where it is not C1, G1 says whether the tangent directions still agree.
-    The curve options are convert's (see spline-cli convert --help).
+    The curve and input column options are convert's (see spline-cli convert --help).
     """
+    choice = column_choice(columns)
     with exit_codes(debug):
         from spline_cli.analysis.info import format_text, inspect_curves, write_json
         from spline_cli.pipeline.convert import ConvertOptions, read_all
 
-        options = ConvertOptions(settings=settings, explicit=explicit_settings(ctx), max_samples=max_samples)
+        options = ConvertOptions(settings=settings, explicit=explicit_settings(ctx), max_samples=max_samples,
+                                 columns=choice)
         curves = read_all(list(inputs) or ["-"], input_format, options, warner(quiet))
         # Every curve is measured (and every error raised) before anything is
         # written; the JSON joints are measured again as they are written.

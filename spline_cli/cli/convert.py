@@ -11,7 +11,14 @@ from typing import TYPE_CHECKING
 import click
 
 from spline_cli.cli.helptext import EXAMPLES
-from spline_cli.cli.options import curve_options, explicit_settings, sampling_options, svg_options
+from spline_cli.cli.options import (
+    column_choice,
+    column_options,
+    curve_options,
+    explicit_settings,
+    sampling_options,
+    svg_options,
+)
 from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
 from spline_cli.common.names import CHUNK_SEGMENTS, MAX_SAMPLES, OUTPUT_FORMATS
 from spline_cli.common.registry import TYPES
@@ -61,6 +68,7 @@ Options given on the command line win over a JSON curve's own options.
 @click.command(help=CONVERT_HELP, epilog=EXAMPLES["convert"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
+@column_options
 @click.option("--to", "output_format", type=click.Choice(OUTPUT_FORMATS),
               help="Output format (default: from -o's extension, else csv).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
@@ -87,10 +95,11 @@ Options given on the command line win over a JSON curve's own options.
                    " (default: only when stderr is a terminal and the output is not).")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 @click.pass_context
-def convert(ctx: click.Context, inputs, settings, input_format, output_format, output, out_dir, jobs, precision,
-            svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:
+def convert(ctx: click.Context, inputs, settings, input_format, columns, output_format, output, out_dir, jobs,
+            precision, svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:
     catch_termination()
     explicit = explicit_settings(ctx)
+    choice = column_choice(columns)
     inputs = list(inputs) or ["-"]
     fmt, targets = _check_options(inputs, output, out_dir, output_format, sampling, fields, explicit)
     with exit_codes(debug):
@@ -99,7 +108,8 @@ def convert(ctx: click.Context, inputs, settings, input_format, output_format, o
         from spline_cli.writers.sampled import SvgOptions
 
         options = ConvertOptions(settings=settings, explicit=explicit, precision=precision, svg=SvgOptions(**svg),
-                                 max_samples=max_samples, chunk_segments=chunk_segments, fields=fields, **sampling)
+                                 max_samples=max_samples, chunk_segments=chunk_segments, fields=fields,
+                                 columns=choice, **sampling)
         progress = reporter(wanted(show_progress, quiet, output_on_stdout=targets is None and output in (None, "-")))
         warn = warner(quiet, progress)
         if targets is None:

@@ -9,6 +9,8 @@ command the group's values as one dict (no numpy here):
                       of writers.sampled.SvgOptions); convert
     sampling_options  --spacing, --tolerance as ``sampling`` (the fields of
                       ConvertOptions); convert
+    column_options    --columns, --tangent-columns, --id-column as
+                      ``columns`` (read with ``column_choice``); convert and info
 
 A group's options appear in --help in the order declared here.
 """
@@ -21,7 +23,8 @@ from typing import Any, TypeVar
 
 import click
 
-from spline_cli.cli.params import Colour, FiniteFloat, ShowList
+from spline_cli.cli.params import Colour, ColumnList, FiniteFloat, ShowList
+from spline_cli.common.columns import ColumnChoice
 from spline_cli.common.names import DEFAULTS, END_POLICIES, INPUT_FORMATS, SVG_STYLES
 from spline_cli.common.registry import CURVE_TYPES
 
@@ -107,3 +110,25 @@ sampling_options = option_group("sampling", {
                               help="Adaptive sampling: as few points as keep the polyline within E of the curve"
                                    " (not with -n)."),
 })
+
+column_options = option_group("columns", {
+    "columns": click.option("--columns", type=ColumnList(), metavar="X,Y[,Z]",
+                            help="CSV/JSON input: the coordinate columns, by header name (any case) or number from 1,"
+                                 " as --columns year,mean or --columns 3,4 (default: x, y, z by name, or every"
+                                 " column without a header)."),
+    "tangent_columns": click.option("--tangent-columns", type=ColumnList(none_allowed=True), metavar="DX,DY[,DZ]",
+                                    help="CSV/JSON input: the hermite tangent columns, as many as the coordinates,"
+                                         " or none (default: dx, dy, dz by name)."),
+    "id_column": click.option("--id-column", type=ColumnList(none_allowed=True), metavar="COLUMN",
+                              help="CSV/JSON input: the column whose values split the rows into curves, or none"
+                                   " (default: a curve or id column)."),
+})
+
+
+def column_choice(columns: dict[str, Any]) -> ColumnChoice:
+    """The ColumnChoice of column_options' values; a usage error if they disagree."""
+    try:
+        return ColumnChoice(coordinates=columns["columns"], tangents=columns["tangent_columns"],
+                            curve_id=columns["id_column"])
+    except ValueError as error:
+        raise click.UsageError(str(error)) from None

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from spline_cli.common.columns import column_list
 from spline_cli.common.fields import parse_fields
 from spline_cli.common.names import OVERLAYS
 
@@ -79,6 +80,24 @@ class FieldList(click.ParamType):
             return parse_fields(value)
         except ValueError as error:
             self.fail(str(error), param, ctx)
+
+
+class ColumnList(click.ParamType):
+    """Input columns by header name or number, comma-separated
+    (spline_cli.common.columns); with ``none_allowed`` also the word none."""
+
+    name = "list"
+
+    def __init__(self, none_allowed: bool = False) -> None:
+        self.none_allowed = none_allowed
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, tuple):
+            return value
+        try:
+            return column_list(value, param.opts[-1] if param is not None else "columns", self.none_allowed)
+        except ValueError as error:
+            self.fail(str(error).split(": ", 1)[-1], param, ctx)
 
 
 class Colour(click.ParamType):

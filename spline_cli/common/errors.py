@@ -32,3 +32,11 @@ class DataError(Exception):
         if where:
             return ":".join(where) + ": " + self.message
         return self.message
+
+
+def shortened(text: str, limit: int = 40) -> str:
+    """``repr(text)`` for a message, cut to about ``limit`` characters (a
+    field can be megabytes long): ``'1111...' (140,001 characters)``."""
+    if len(text) <= limit:
+        return repr(text)
+    return f"{text[: limit - 3]!r}... ({len(text):,} characters)"

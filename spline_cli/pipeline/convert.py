@@ -18,6 +18,7 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
+from spline_cli.common.columns import ColumnChoice
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULTS, MAX_SAMPLES
 from spline_cli.curves.plan import CurveSpec, plan
@@ -60,6 +61,8 @@ class ConvertOptions:
     tolerance: float | None = None
     #: --fields: the columns / keys of CSV and JSON output (spline_cli.fields); None: the coordinates.
     fields: tuple[str, ...] | None = None
+    #: --columns, --tangent-columns, --id-column: the input columns read (spline_cli.common.columns).
+    columns: ColumnChoice = field(default_factory=ColumnChoice)
 
 
 def resolve(curve: ControlCurve, options: ConvertOptions) -> tuple[CurveSpec, int]:
@@ -201,7 +204,7 @@ def read_all(
     hermite = options.settings["type"] == "hermite"
     curves: list[ControlCurve] = []
     for path in inputs:
-        curves.extend(read_curves(path, fmt, hermite=hermite, warn=warn))
+        curves.extend(read_curves(path, fmt, hermite=hermite, warn=warn, columns=options.columns))
     return curves
 
 

@@ -6,13 +6,15 @@ The format comes from the caller, else from spline_cli.readers.sources'
 sniffer; CSV-like tables are read in blocks (flat memory for any size),
 JSON, SVG and GeoJSON as whole documents of at most 1 GiB.  Every problem is
 a DataError naming the input, and the line and column (tables, XML) or the
-JSON path where it can.
+JSON path where it can.  A ColumnChoice (--columns, --tangent-columns,
+--id-column) applies to tables and JSON; SVG and GeoJSON refuse one.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
 from spline_cli.readers import jsonin, shapes
@@ -24,7 +26,8 @@ DOCUMENT_FORMATS = ("json", "svg", "geojson")
 
 
 def read_curves(
-    path: str, fmt: str | None = None, hermite: bool = False, warn: Warn = no_warning
+    path: str, fmt: str | None = None, hermite: bool = False, warn: Warn = no_warning,
+    columns: ColumnChoice = DEFAULT_COLUMNS,
 ) -> list[ControlCurve]:
     """Read one input (a path or ``-``) into its curves.  CSV is read in
     blocks, so that input of any size needs flat memory."""
@@ -33,9 +36,10 @@ def read_curves(
         fmt = fmt or detect_format(None if path == "-" else path, first)
         if fmt in DOCUMENT_FORMATS:
             limit = jsonin.MAX_JSON_BYTES if fmt == "json" else shapes.MAX_SHAPE_BYTES
-            return parse_bytes(source.read_document(first, limit), source.name, fmt, hermite, warn)
+            return parse_bytes(source.read_document(first, limit), source.name, fmt, hermite, warn,
+                               columns=columns)
         try:
-            curves = parse_csv_blocks(iter_blocks(source, first), hermite)
+            curves = parse_csv_blocks(iter_blocks(source, first), hermite, columns)
         except DataError as error:
             raise error.located(source.name) from None
         return _marked(curves, source.name)
@@ -48,6 +52,7 @@ def parse_bytes(
     hermite: bool = False,
     warn: Warn = no_warning,
     path_for_format: str | None = None,
+    columns: ColumnChoice = DEFAULT_COLUMNS,
 ) -> list[ControlCurve]:
     """The curves of an input already in memory; ``name`` is shown in
     messages, the format is ``fmt``, else told from ``path_for_format``'s
@@ -55,24 +60,36 @@ def parse_bytes(
     fmt = fmt or detect_format(path_for_format, data)
     try:
         if fmt == "json":
-            curves = parse_json(data, warn)
+            curves = parse_json(data, warn, columns)
         elif fmt in ("svg", "geojson"):
+            _no_columns(columns, fmt)
             curves = shapes.parse_shapes(data, fmt, warn)
         else:
-            curves = parse_csv_blocks(blocks_of(data), hermite)
+            curves = parse_csv_blocks(blocks_of(data), hermite, columns)
     except DataError as error:
         raise error.located(name) from None
     return _marked(curves, name)
 
 
-def parse_json(data: bytes | str, warn: Warn = no_warning) -> list[ControlCurve]:
+def parse_json(data: bytes | str, warn: Warn = no_warning, columns: ColumnChoice = DEFAULT_COLUMNS,
+               ) -> list[ControlCurve]:
     """The curves of a JSON document in one of the three shapes of
-    docs/reference.md section 5, or of a GeoJSON object: an object with
-    neither "points" nor "curves" whose "type" is GeoJSON's."""
+    docs/reference.md section 5 (their points lists or records), or of a
+    GeoJSON object: an object with neither "points" nor "curves" whose
+    "type" is GeoJSON's."""
     document = jsonin.load_json(data)
     if _is_geojson(document):
+        _no_columns(columns, "geojson")
         return shapes.geojson_curves(document, warn)
-    return jsonin.json_curves(document, warn)
+    return jsonin.json_curves(document, warn, columns)
+
+
+def _no_columns(columns: ColumnChoice, fmt: str) -> None:
+    """SVG and GeoJSON have no columns to choose."""
+    if columns.given:
+        given = ", ".join(columns.given_options())
+        raise DataError(f"{given}: {fmt.upper() if fmt == 'svg' else 'GeoJSON'} input has no columns to choose"
+                        " (they apply to CSV and JSON)")
 
 
 def _is_geojson(document: Any) -> bool:

@@ -1,5 +1,8 @@
 """JSON in: the one JSON loader of the package, the checks of the values it
-gives, and the JSON shapes of control points (docs/reference.md section 5).
+gives, and the JSON shapes of control points (docs/reference.md section 5):
+points as lists of numbers, or as records (objects such as
+``{"year": 1959, "mean": 315.98}``) whose keys are columns, found as a
+table's are (spline_cli.readers.layout).
 
 ``load_json`` is what convert (JSON and GeoJSON) and diff parse JSON with:
 a document larger than ``MAX_JSON_BYTES``, NaN or Infinity, and nesting too
@@ -11,12 +14,15 @@ parsed document, with messages that give their JSON path.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
+from spline_cli.readers.layout import Layout, header_layout, headerless_layout
 from spline_cli.readers.sources import Warn, decode_text, no_warning
 
 #: Larger JSON is refused with a clear message (CSV has no such limit).
@@ -69,16 +75,23 @@ def json_rows(value: Any, where: str) -> np.ndarray:
                 raise DataError(f"{where}[{index}]: need at least 2 coordinates, got {width}")
         elif len(row) != width:
             raise DataError(f"{where}[{index}]: expected {width} numbers like the first row, got {len(row)}")
+    return _number_table(value, lambda index, position: f"{where}[{index}][{position}]")
+
+
+def _number_table(rows: list[list[Any]], path) -> np.ndarray:
+    """Rows of equal length whose values must be finite JSON numbers -> an
+    (n, width) float array; ``path(row, position)`` names a value in messages."""
+    for index, row in enumerate(rows):
         for position, number in enumerate(row):
             if type(number) not in (int, float):
-                raise DataError(f"{where}[{index}][{position}]: expected a number, got {_kind(number)}")
+                raise DataError(f"{path(index, position)}: expected a number, got {_kind(number)}")
     try:
-        array = np.array(value, dtype=float)
+        array = np.array(rows, dtype=float)
     except OverflowError:
-        array = np.array([[_as_float(number) for number in row] for row in value])
+        array = np.array([[_as_float(number) for number in row] for row in rows])
     if not np.isfinite(array).all():
         index, position = np.argwhere(~np.isfinite(array))[0]
-        raise DataError(f"{where}[{index}][{position}]: number out of range for double precision")
+        raise DataError(f"{path(int(index), int(position))}: number out of range for double precision")
     return array
 
 
@@ -118,11 +131,18 @@ def _kind(value: Any) -> str:
 # ---------------------------------------------------------------- the JSON shapes
 
 
-def json_curves(document: Any, warn: Warn = no_warning) -> list[ControlCurve]:
+def json_curves(document: Any, warn: Warn = no_warning, columns: ColumnChoice = DEFAULT_COLUMNS,
+                ) -> list[ControlCurve]:
     """The curves of a parsed document in one of the three JSON shapes: a
-    list of points, an object with "points", an object with "curves"."""
+    list of points, an object with "points", an object with "curves".  A
+    list of records at the top is a table: its id column (chosen, else a
+    "curve" or "id" key) splits it into curves, as a CSV table's does."""
+    if isinstance(document, list) and document and isinstance(document[0], dict):
+        return record_curves(document, "", columns)
+    if columns.curve_id:
+        raise DataError('--id-column: only a JSON list of records has an id column (a curve\'s id is its "id")')
     if isinstance(document, list):
-        return [_json_curve({"points": document}, "", warn)]
+        return [_json_curve({"points": document}, "", warn, columns)]
     if isinstance(document, dict):
         if "curves" in document:
             items = document["curves"]
@@ -135,20 +155,84 @@ def json_curves(document: Any, warn: Warn = no_warning) -> list[ControlCurve]:
                 where = f"curves[{index}]"
                 if not isinstance(item, dict):
                     raise DataError(f"{where}: expected an object with \"points\", got {_kind(item)}")
-                curves.append(_json_curve(item, where + ".", warn))
+                curves.append(_json_curve(item, where + ".", warn, columns))
             return curves
         if "points" in document:
-            return [_json_curve(document, "", warn)]
+            return [_json_curve(document, "", warn, columns)]
         raise DataError('expected a list of points or an object with "points" or "curves"')
     raise DataError(f"expected a list of points or an object, got {_kind(document)}")
 
 
-def _json_curve(item: dict, prefix: str, warn: Warn) -> ControlCurve:
+def record_curves(records: list[Any], where: str, columns: ColumnChoice) -> list[ControlCurve]:
+    """The curves of a list of records, split by the id column if there is
+    one (in order of first appearance), else one curve."""
+    layout, keys = _record_layout(records, columns)
+    table, ids = _record_table(records, where, layout, keys)
+    if ids is None:
+        return [_table_curve(table, layout, None)]
+    groups: dict[Any, list[int]] = {}
+    for index, key in enumerate(ids):
+        groups.setdefault(key, []).append(index)
+    return [_table_curve(table[rows], layout, key) for key, rows in groups.items()]
+
+
+def _record_layout(records: list[Any], columns: ColumnChoice) -> tuple[Layout, list[str]]:
+    """The layout over the keys of the first record, and those keys."""
+    keys = list(records[0])
+    numeric = [type(value) in (int, float) for value in records[0].values()]
+    return header_layout(keys, columns, records=True, numeric=numeric), keys
+
+
+def _record_table(records: list[Any], where: str, layout: Layout, keys: list[str],
+                  ) -> tuple[np.ndarray, list[Any] | None]:
+    """The chosen coordinates and tangents of every record as one (n, dims
+    [+ dims]) float array, and their curve ids (None without an id column)."""
+    wanted = [keys[index] for index in (*layout.coordinates, *(layout.tangents or ()))]
+    id_key = keys[layout.curve_id] if layout.curve_id is not None else None
+    rows, ids = [], [] if id_key is not None else None
+    for index, record in enumerate(records):
+        if not isinstance(record, dict):
+            raise DataError(f"{where}[{index}]: expected an object like the first point, got {_kind(record)}")
+        try:
+            rows.append([record[key] for key in wanted])
+            if ids is not None:
+                ids.append(_curve_id(record[id_key], f"{where}[{index}]{_key_path(id_key)}"))
+        except KeyError as error:
+            raise DataError(f"{where}[{index}]: missing key {error.args[0]!r} (the first record has it)") from None
+    table = _number_table(rows, lambda index, position: f"{where}[{index}]{_key_path(wanted[position])}")
+    return table, ids
+
+
+def _table_curve(table: np.ndarray, layout: Layout, curve_id: Any) -> ControlCurve:
+    dims = len(layout.coordinates)
+    tangents = table[:, dims:] if layout.tangents is not None else None
+    return ControlCurve(points=table[:, :dims], tangents=tangents, curve_id=curve_id)
+
+
+def _key_path(key: str) -> str:
+    """A record's key in a JSON path: ``.mean``, or ``["x (mm)"]``."""
+    if key.isidentifier():
+        return "." + key
+    import json
+
+    return f"[{json.dumps(key, ensure_ascii=False)}]"
+
+
+def _json_curve(item: dict, prefix: str, warn: Warn, columns: ColumnChoice) -> ControlCurve:
     if "points" not in item:
         raise DataError(f'{prefix or "object"}: missing "points"'.replace(".:", ":"))
-    points = json_rows(item["points"], prefix + "points")
-    tangents = None
-    if item.get("tangents") is not None:
+    value = item["points"]
+    if isinstance(value, list) and value and isinstance(value[0], dict):  # records: their keys are columns
+        layout, keys = _record_layout(value, replace(columns, curve_id=()))
+        table, _ = _record_table(value, prefix + "points", layout, keys)
+        chosen = _table_curve(table, layout, None)
+        points, tangents, source = chosen.points, chosen.tangents, "the points' keys"
+    else:
+        points, tangents = _chosen_columns(json_rows(value, prefix + "points"), columns)
+        source = "--tangent-columns"
+    if item.get("tangents") is not None and columns.tangents != ():
+        if tangents is not None:
+            raise DataError(f'{prefix}tangents: given twice, as "tangents" and by {source}')
         tangents = json_rows(item["tangents"], prefix + "tangents")
         if tangents.shape != points.shape:
             raise DataError(
@@ -159,11 +243,27 @@ def _json_curve(item: dict, prefix: str, warn: Warn) -> ControlCurve:
         if key not in CURVE_KEYS and key != "curves":
             warn(f"ignoring unknown key {prefix}{key!r}")
     options = {key: item[key] for key in CURVE_OPTION_KEYS if key in item}
-    curve_id = item.get("id")
-    if curve_id is not None and not isinstance(curve_id, (str, int, float)) or isinstance(curve_id, bool):
-        raise DataError(f"{prefix}id: expected a string or a number, got {_kind(curve_id)}")
-    if isinstance(curve_id, float) and not math.isfinite(curve_id):  # 1e400: no writer can show it
-        raise DataError(f"{prefix}id: number out of range for double precision")
-    if isinstance(curve_id, str):
-        check_text(curve_id, prefix + "id")
+    curve_id = _curve_id(item["id"], prefix + "id") if item.get("id") is not None else None
     return ControlCurve(points=points, tangents=tangents, curve_id=curve_id, options=options)
+
+
+def _chosen_columns(rows: np.ndarray, columns: ColumnChoice) -> tuple[np.ndarray, np.ndarray | None]:
+    """Points given as lists: the columns chosen by number (--columns,
+    --tangent-columns), else every number a coordinate and no tangents."""
+    if columns.coordinates is None and not columns.tangents:
+        return rows, None
+    layout = headerless_layout(rows.shape[1], replace(columns, curve_id=None), hermite=False,
+                               without_header="the points are lists of numbers")
+    tangents = rows[:, layout.tangents] if layout.tangents is not None else None
+    return rows[:, layout.coordinates], tangents
+
+
+def _curve_id(value: Any, where: str) -> str | int | float:
+    """A curve id as JSON gives it: a string or a finite number."""
+    if isinstance(value, bool) or not isinstance(value, (str, int, float)):
+        raise DataError(f"{where}: expected a string or a number, got {_kind(value)}")
+    if isinstance(value, float) and not math.isfinite(value):  # 1e400: no writer can show it
+        raise DataError(f"{where}: number out of range for double precision")
+    if isinstance(value, str):
+        check_text(value, where)
+    return value

@@ -2,12 +2,15 @@
 (docs/reference.md section 5) into ControlCurves.
 
 The first row decides the dialect (delimiter) and whether there is a header
-naming the columns (x, y, z, the tangents dx, dy, dz, a curve id column
-``curve`` or ``id``); blank lines separate curves when there is no id
-column.  Input is fed in blocks of whole lines, so that a table of any size
-reads in flat memory: blocks of plain numeric rows go through numpy's C
-parser (``np.loadtxt``), anything else, and any block numpy rejects, line by
-line, which is also where exact error locations (line and column) come from.
+naming the columns; spline_cli.readers.layout then finds the columns of the
+coordinates, the tangents and the curve id, chosen (--columns,
+--tangent-columns, --id-column) or by their usual names.  Blank lines
+separate curves when there is no id column.  Input is fed in blocks of whole
+lines, so that a table of any size reads in flat memory: blocks of plain
+rows go through numpy's C parser (``np.loadtxt``, only the columns read),
+anything else, and any block numpy rejects, line by line, which is also
+where exact error locations (line and column) come from.  LF, CRLF and a
+bare CR (old Mac files) all end a line.
 """
 
 from __future__ import annotations
@@ -21,23 +24,23 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
-from spline_cli.common.names import COORDINATE_NAMES
+from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.model.control import ControlCurve
+from spline_cli.readers.layout import Layout, header_layout, header_names, headerless_layout, name_key
 from spline_cli.readers.sources import decode_block, drop_byte_order_mark
 from spline_cli.readers.store import PointStore
 
-TANGENT_NAMES = ("dx", "dy", "dz")
-ID_NAMES = ("curve", "id")
-HEADER_NAMES = {*COORDINATE_NAMES, *TANGENT_NAMES, *ID_NAMES}
 DECIMAL_COMMA = re.compile(r"[+-]?(\d+,\d*|,\d+)([eE][+-]?\d+)?")
 #: First block small (the header and dialect are found line by line), then large.
 FIRST_BLOCK_BYTES = 1 << 16
 BLOCK_BYTES = 1 << 22
-#: Bytes that plain numeric rows are made of; a block of only these may take
-#: numpy's C parser.
-_NUMERIC_BYTES = b"0123456789eE+-. \t\r\n,;"
-_SPACES_LINE = re.compile(rb"(?:^|\n)[ \t]*\r?\n")
+#: A longer line is refused: the reader holds a whole line in memory, and no
+#: table of points has such lines.  Fields have no limit of their own.
+MAX_LINE_BYTES = 1 << 24
+#: Printable ASCII but quotes and comments, tab and newline: a block of only
+#: these may take numpy's C parser for the columns read (others may hold text).
+_PLAIN_BYTES = bytes(range(0x20, 0x7F)).replace(b'"', b"").replace(b"#", b"") + b"\t\n"
 
 
 def parse_number(field: str, line: int, column: int) -> float:
@@ -47,50 +50,63 @@ def parse_number(field: str, line: int, column: int) -> float:
             raise ValueError  # float() takes 1_000 and Arabic-Indic digits; a data file must not
         value = float(field)
     except ValueError:
-        shown = field if len(field) <= 40 else field[:37] + "..."
         if not field:
             raise DataError("empty value", line=line, column=column) from None
-        raise DataError(f"not a number: {shown!r}", line=line, column=column) from None
+        raise DataError(f"not a number: {shortened(field)}", line=line, column=column) from None
     if not math.isfinite(value):
         word = field.strip().lower().lstrip("+-")
         if word in ("nan", "inf", "infinity"):
-            raise DataError(f"not a finite number: {field!r}", line=line, column=column)
-        raise DataError(f"number out of range for double precision: {field!r}", line=line, column=column)
+            raise DataError(f"not a finite number: {shortened(field)}", line=line, column=column)
+        raise DataError(f"number out of range for double precision: {shortened(field)}", line=line, column=column)
     return value
 
 
-def parse_csv(text: str, hermite: bool = False) -> list[ControlCurve]:
+def parse_csv(text: str, hermite: bool = False, columns: ColumnChoice = DEFAULT_COLUMNS) -> list[ControlCurve]:
     """The curves of CSV-like text already in memory."""
-    return parse_csv_blocks(blocks_of(text.encode("utf-8")), hermite)
+    return parse_csv_blocks(blocks_of(text.encode("utf-8")), hermite, columns)
 
 
-def parse_csv_blocks(blocks: Iterable[bytes], hermite: bool = False) -> list[ControlCurve]:
+def parse_csv_blocks(blocks: Iterable[bytes], hermite: bool = False,
+                     columns: ColumnChoice = DEFAULT_COLUMNS) -> list[ControlCurve]:
     """The curves of CSV-like input given as blocks of whole lines."""
-    parser = CsvParser(hermite)
+    parser = CsvParser(hermite, columns)
     for raw in blocks:
         parser.feed(raw)
     return parser.finish()
 
 
 def iter_blocks(stream: BinaryIO, first: bytes = b"") -> Iterator[bytes]:
-    """Blocks of whole lines from a binary stream (the last may lack its
-    newline); ``first`` is what was already read from it."""
-    carry = first
+    """Blocks of whole lines from a binary stream, each line ended by LF
+    (the last may lack it); ``first`` is what was already read from it.
+
+    CRLF and a bare CR become LF, as in Python's universal newlines, so that
+    an old Mac file (CR only) reads as lines and a CR never reaches a field.
+    A line longer than MAX_LINE_BYTES is a DataError.
+    """
+    pending = first
     size = FIRST_BLOCK_BYTES
+    lines = 0
     while True:
         chunk = stream.read(size)
         size = BLOCK_BYTES
+        data = pending + chunk
+        held = b""
+        if chunk and data.endswith(b"\r"):  # its LF may start the next chunk
+            data, held = data[:-1], b"\r"
+        if b"\r" in data:
+            data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
         if not chunk:
-            if carry:
-                yield carry
+            if data:
+                yield data
             return
-        data = carry + chunk
         cut = data.rfind(b"\n") + 1
-        if cut == 0:
-            carry = data
-            continue
-        yield data[:cut]
-        carry = data[cut:]
+        if cut:
+            lines += data.count(b"\n", 0, cut)
+            yield data[:cut]
+        pending = data[cut:] + held
+        if len(pending) > MAX_LINE_BYTES:
+            raise DataError(f"line longer than {MAX_LINE_BYTES >> 20} MiB: this is not a table of points",
+                            line=lines + 1)
 
 
 def blocks_of(data: bytes) -> Iterator[bytes]:
@@ -109,16 +125,22 @@ def _is_number(field: str) -> bool:
     return True
 
 
-def _is_header(fields: list[str]) -> bool:
+def _is_header(fields: list[str], known: frozenset[str]) -> bool:
     """A first row with a field that is not a number is a header, unless it
-    mixes numbers with no column name we know: that is a data row with a
-    typo, reported at its line and column."""
+    mixes numbers with no column name we know (``known``, name keys): that is
+    a data row with a typo, reported at its line and column."""
     numeric = [_is_number(field) for field in fields]
     if all(numeric):
         return False
     if not any(numeric):
         return True
-    return any(field.strip().strip('"').lower() in HEADER_NAMES for field in fields)
+    return any(name_key(_header_name(field)) in known for field in fields)
+
+
+def _header_name(field: str) -> str:
+    """A header field as a name: stripped, and unquoted even where a space
+    before the quote kept the csv module from doing it."""
+    return field.strip().strip('"').strip()
 
 
 def detect_delimiter(line: str) -> str | None:
@@ -132,12 +154,21 @@ def detect_delimiter(line: str) -> str | None:
     return None
 
 
-def _split(line: str, delimiter: str | None) -> list[str]:
+def _split(line: str, delimiter: str | None, number: int) -> list[str]:
+    """The fields of one line (``number``, for messages), stripped; quotes
+    are read as the csv module reads them, within the line."""
     if delimiter is None:
         return line.split()
-    import csv  # only the line-by-line path needs it
+    if '"' not in line:
+        return [field.strip() for field in line.split(delimiter)]
+    import csv  # only quoted rows need it
 
-    return [field.strip() for field in next(csv.reader([line], delimiter=delimiter))]
+    try:
+        return [field.strip() for field in next(csv.reader([line], delimiter=delimiter))]
+    except csv.Error as error:  # the module's field size limit (131,072 characters) is global
+        reason = (f"a quoted field longer than {csv.field_size_limit():,} characters"
+                  if "field limit" in str(error) else f"unreadable quoted row ({error})")
+        raise DataError(reason, line=number) from None
 
 
 def _decimal_point(field: str, delimiter: str | None) -> str:
@@ -167,61 +198,6 @@ def _content_lines(text: str, first_line: int = 1) -> Iterator[tuple[int, str | 
         yield number, line
 
 
-def _has_blank_line(raw: bytes) -> bool:
-    """Whether a block has an empty or whitespace-only line (a curve break)."""
-    if b"\n\n" in raw or b"\n\r\n" in raw or raw.startswith((b"\n", b"\r\n")):
-        return True
-    if raw[:1] in (b" ", b"\t") or b"\n " in raw or b"\n\t" in raw:
-        return _SPACES_LINE.search(raw) is not None
-    return False
-
-
-class _Layout:
-    """Which field holds what, from the header (or from the column count)."""
-
-    def __init__(self, fields: list[str], header: bool, hermite: bool, line: int) -> None:
-        self.width = len(fields)
-        self.id_column: int | None = None
-        if header:
-            names = [field.strip().strip('"').lower() for field in fields]
-            seen: dict[str, int] = {}
-            for index, name in enumerate(names):
-                if name in seen and name:
-                    raise DataError(f"duplicate column name {name!r} in the header", line=line, column=index + 1)
-                seen[name] = index
-            if "x" not in seen or "y" not in seen:
-                found = ", ".join(repr(name) for name in names)
-                raise DataError(f"header needs columns 'x' and 'y' (found {found})", line=line)
-            self.coords = [seen[name] for name in COORDINATE_NAMES if name in seen]
-            if "z" in seen and len(self.coords) != 3:
-                raise DataError("header has 'z' but not both 'x' and 'y'", line=line)
-            tangent_columns = [seen[name] for name in TANGENT_NAMES[: len(self.coords)] if name in seen]
-            if tangent_columns and len(tangent_columns) != len(self.coords):
-                wanted = ", ".join(TANGENT_NAMES[: len(self.coords)])
-                raise DataError(f"tangent columns must be {wanted} to match the coordinates", line=line)
-            self.tangents = tangent_columns or None
-            for name in ID_NAMES:
-                if name in seen:
-                    self.id_column = seen[name]
-                    break
-        else:
-            if hermite:
-                if self.width < 4 or self.width % 2:
-                    raise DataError(
-                        "hermite without a header needs coordinates then as many tangent columns;"
-                        f" got {self.width} columns",
-                        line=line,
-                    )
-                half = self.width // 2
-                self.coords = list(range(half))
-                self.tangents = list(range(half, self.width))
-            else:
-                if self.width < 2:
-                    raise DataError("need at least 2 coordinates per point (x, y)", line=line)
-                self.coords = list(range(self.width))
-                self.tangents = None
-
-
 # ---------------------------------------------------------------- the block parser
 
 
@@ -248,10 +224,13 @@ class CsvParser:
     """CSV, TSV, semicolon or whitespace separated points, fed in blocks of
     whole lines (see the module docstring)."""
 
-    def __init__(self, hermite: bool = False) -> None:
+    def __init__(self, hermite: bool = False, columns: ColumnChoice = DEFAULT_COLUMNS) -> None:
         self.hermite = hermite
+        self.columns = columns
         self.delimiter: str | None = None
-        self.layout: _Layout | None = None
+        self.layout: Layout | None = None
+        #: The header's names and line, until the first data row settles the layout.
+        self.header: tuple[list[str], int] | None = None
         self.groups: dict[Any, _Group] = {}
         self.block = 0
         self.block_has_rows = False
@@ -267,32 +246,55 @@ class CsvParser:
             self._feed_lines(decode_block(raw, first_line), first_line)
 
     def _feed_plain(self, raw: bytes, first_line: int) -> bool:
-        """The fast path; False when the block needs the line-by-line parser."""
+        """The fast path; False when the block needs the line-by-line parser:
+        anything but printable ASCII (quotes, comments, a CR), a blank line, a
+        row of another width, or a value numpy does not read as a finite number."""
         layout = self.layout
-        if layout.id_column is not None or raw.translate(None, _NUMERIC_BYTES) or _has_blank_line(raw):
+        if raw.translate(None, _PLAIN_BYTES) or not _has_fields(raw, self.delimiter, layout.width):
             return False
+        text = raw.decode("ascii")
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                table = np.loadtxt(io.StringIO(raw.decode("ascii")), delimiter=self.delimiter, ndmin=2, comments=None)
+                table = np.loadtxt(io.StringIO(text), delimiter=self.delimiter, ndmin=2, comments=None,
+                                   usecols=(*layout.coordinates, *(layout.tangents or ())))
+                ids = None if layout.curve_id is None else np.char.strip(np.loadtxt(
+                    io.StringIO(text), delimiter=self.delimiter, ndmin=1, comments=None, usecols=(layout.curve_id,),
+                    dtype=str))
         except ValueError:
             return False
-        if table.shape[0] == 0:
-            return True
-        if table.shape[1] != layout.width or not np.isfinite(table).all():
-            return False
-        group = self._group(self.block, first_line)
-        group.points.append(table[:, layout.coords])
-        if layout.tangents is not None:
-            group.tangents.append(table[:, layout.tangents])
+        if not np.isfinite(table).all() or (ids is not None and not np.char.str_len(ids).all()):
+            return False  # the line-by-line parser says where
+        if ids is None:
+            self._append(self._group(self.block, first_line), table)
+        else:
+            self._append_by_id(ids, table, first_line)
         self.block_has_rows = True
         return True
+
+    def _append(self, group: _Group, table: np.ndarray) -> None:
+        """Rows (the coordinate columns, then the tangent columns) to a group."""
+        dims = len(self.layout.coordinates)
+        group.points.append(table[:, :dims])
+        if group.tangents is not None:
+            group.tangents.append(table[:, dims:])
+
+    def _append_by_id(self, ids: np.ndarray, table: np.ndarray, first_line: int) -> None:
+        """Rows to the groups of their ids, a new id's group made in order of
+        first appearance (one pass over the ids, then one slice per id)."""
+        keys, first, inverse = np.unique(ids, return_index=True, return_inverse=True)
+        by_id = np.argsort(inverse, kind="stable")
+        ends = np.cumsum(np.bincount(inverse, minlength=keys.shape[0]))
+        for index in np.argsort(first, kind="stable"):
+            start = ends[index - 1] if index else 0
+            group = self._group(str(keys[index]), first_line + int(first[index]))
+            self._append(group, table[by_id[start:ends[index]]])
 
     def _group(self, key: Any, line: int) -> _Group:
         group = self.groups.get(key)
         if group is None:
             tangent_dims = len(self.layout.tangents) if self.layout.tangents is not None else None
-            group = self.groups[key] = _Group(line, len(self.layout.coords), tangent_dims)
+            group = self.groups[key] = _Group(line, len(self.layout.coordinates), tangent_dims)
         return group
 
     def _feed_lines(self, text: str, first_line: int) -> None:
@@ -303,15 +305,41 @@ class CsvParser:
                     self.block_has_rows = False
                 continue
             if self.layout is None:
-                self.delimiter = detect_delimiter(line)
-                fields = _split(line, self.delimiter)
-                header = _is_header([_decimal_point(field, self.delimiter) for field in fields])
-                self.layout = _Layout(fields, header, self.hermite, number)
-                if header:
+                fields = self._settle_layout(line, number)
+                if fields is None:
                     continue
-            self._row(_split(line, self.delimiter), number)
+            else:
+                fields = _split(line, self.delimiter, number)
+            self._row(fields, number)
         for group in self.groups.values():
             group.flush()
+
+    def _settle_layout(self, line: str, number: int) -> list[str] | None:
+        """The first content line decides the delimiter and whether it is a
+        header; a header's layout waits for the first data row (its numbers
+        make a better suggestion when x and y are missing).  Returns the
+        fields of a data row, None for the header."""
+        if self.header is None:
+            self.delimiter = detect_delimiter(line)
+        fields = _split(line, self.delimiter, number)
+        if self.header is None:
+            if _is_header([_decimal_point(field, self.delimiter) for field in fields], header_names(self.columns)):
+                self.header = ([_header_name(field) for field in fields], number)
+                return None
+            try:
+                self.layout = headerless_layout(len(fields), self.columns, self.hermite)
+            except DataError as error:
+                raise error.located(line=number) from None
+            return fields
+        self._header_layout([_is_number(_decimal_point(field, self.delimiter)) for field in fields])
+        return fields
+
+    def _header_layout(self, numeric: list[bool] | None = None) -> None:
+        names, line = self.header
+        try:
+            self.layout = header_layout(names, self.columns, numeric=numeric)
+        except DataError as error:
+            raise error.located(line=line) from None
 
     def _row(self, fields: list[str], number: int) -> None:
         layout = self.layout
@@ -319,11 +347,11 @@ class CsvParser:
             raise DataError(f"expected {layout.width} fields, found {len(fields)}", line=number)
         delimiter = self.delimiter
         values = [parse_number(_decimal_point(fields[column], delimiter), number, column + 1)
-                  for column in layout.coords]
-        if layout.id_column is not None:
-            key = fields[layout.id_column]
+                  for column in layout.coordinates]
+        if layout.curve_id is not None:
+            key = fields[layout.curve_id]
             if not key:
-                raise DataError("empty curve id", line=number, column=layout.id_column + 1)
+                raise DataError("empty curve id", line=number, column=layout.curve_id + 1)
         else:
             key = self.block
         group = self._group(key, number)
@@ -337,8 +365,10 @@ class CsvParser:
 
     def finish(self) -> list[ControlCurve]:
         """The curves read, in order of first appearance."""
-        if self.layout is None:
+        if self.layout is None and self.header is None:
             raise DataError("no points: the input is empty")
+        if self.layout is None:
+            self._header_layout()  # a wrong column choice says so before "no data rows"
         if not self.groups:
             raise DataError("no points: the input has a header but no data rows")
         curves = []
@@ -348,11 +378,32 @@ class CsvParser:
                 ControlCurve(
                     points=_settle(group.points),
                     tangents=None if group.tangents is None else _settle(group.tangents),
-                    curve_id=key if self.layout.id_column is not None else None,
+                    curve_id=key if self.layout.curve_id is not None else None,
                     line=group.first_line,
                 )
             )
         return curves
+
+
+def _has_fields(raw: bytes, delimiter: str | None, width: int) -> bool:
+    """Whether every line of a block of printable ASCII has ``width`` fields
+    (so none is blank), counted at once over the bytes: the separators, or
+    for whitespace the first bytes of fields, between one newline and the next."""
+    data = np.frombuffer(raw, dtype=np.uint8)
+    newline = data == 10
+    if delimiter is None:
+        gap = newline | (data == 32) | (data == 9)
+        mark = ~gap
+        mark[1:] &= gap[:-1]
+        wanted = width
+    else:
+        mark = data == ord(delimiter)
+        wanted = width - 1
+    events = np.flatnonzero(mark | newline)
+    ends = np.flatnonzero(newline[events])  # where in ``events`` each line ends
+    counts = np.diff(ends, prepend=-1) - 1
+    last = events.shape[0] - 1 - (ends[-1] if ends.shape[0] else -1)  # a last line without its newline
+    return bool((counts == wanted).all() and (raw.endswith(b"\n") or last == wanted))
 
 
 def _settle(store: PointStore) -> np.ndarray | PointStore:
