@@ -591,3 +591,11 @@ def test_the_choice_is_checked_where_it_is_made():
     assert column_choice(None, None, 3) == ColumnChoice(None, None, (3,))
     with pytest.raises(ValueError, match="count from 1"):
         ColumnChoice((0, 1))
+
+
+def test_the_golden_sea_level_curve_passes_through_the_chosen_columns():
+    """The golden case reads Time and GMSL (mm); a monotone curve interpolates,
+    so with -n 4 every fourth sample is a row of those columns."""
+    golden = Path(__file__).resolve().parent / "golden" / "sea-level-monotone.csv"
+    samples = np.loadtxt(golden, delimiter=",", skiprows=1)
+    assert samples[::4].tolist() == reference_columns(SEA_LEVEL, ["Time", "GMSL (mm)"])

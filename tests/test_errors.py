@@ -460,7 +460,8 @@ def test_out_dir_failure_leaves_that_inputs_existing_output_alone(workdir):
      (["-e", "open"], b"0 0\n1 1\n", 1,
       "spline-cli: error: <stdin>:1: cardinal with --ends open needs at least 4 points, got 2"),
      (["-t", "hermite"], b"x,y\n0,0\n1,1\n", 1,
-      "spline-cli: error: <stdin>:2: hermite needs tangents (dx, dy columns or a JSON \"tangents\" list)"),
+      "spline-cli: error: <stdin>:2: hermite needs tangents (dx, dy columns, --tangent-columns,"
+      " or a JSON \"tangents\" list)"),
      (["-t", "polynomial", "-e", "closed"], b"0 0\n1 1\n2 0\n", 1,
       "spline-cli: error: <stdin>:1: polynomial cannot be closed: the direct approach has no loop"
       " (use another --ends)"),

@@ -31,7 +31,7 @@ def hermite_pairs(points: np.ndarray, tangents: np.ndarray | None) -> tuple[np.n
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     points = curve.points
     if curve.tangents is None:
-        raise DataError('hermite needs tangents (dx, dy columns or a JSON "tangents" list)')
+        raise DataError('hermite needs tangents (dx, dy columns, --tangent-columns, or a JSON "tangents" list)')
     if tuple(curve.tangents.shape) != tuple(points.shape):
         raise DataError(f"hermite needs one tangent per point: {len(curve.tangents)} tangents for {len(points)} points")
     closed = spec.ends == "closed"
