@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import spline_cli
 from spline_cli.cli.app import cli
@@ -23,7 +25,7 @@ from spline_cli.common.columns import ColumnChoice, column_choice
 from spline_cli.common.errors import DataError
 from spline_cli.readers import table
 from spline_cli.readers.files import parse_bytes
-from spline_cli.readers.table import iter_blocks, parse_csv, parse_csv_blocks
+from spline_cli.readers.table import CsvParser, iter_blocks, parse_csv, parse_csv_blocks
 
 SAMPLES = Path(__file__).resolve().parent.parent / "samples"
 SEA_LEVEL = SAMPLES / "sea-level-csiro.csv"
@@ -308,6 +310,69 @@ def test_a_blank_line_deep_in_a_long_table_still_separates_curves():
     assert (len(first.points), len(second.points)) == (49_999, 10_001)
 
 
+class LineByLine(CsvParser):
+    """The reader without numpy's fast path: every block line by line."""
+
+    def _feed_plain(self, raw: bytes, first_line: int) -> bool:
+        return False
+
+
+TABLE_NAMES = ["x", "y", "lon", "lat", "Time", "GMSL (mm)", "id", "curve", "dx", "dy", "note"]
+TABLE_FIELDS = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False, width=64).map(repr), st.integers(-999, 999).map(str),
+    st.sampled_from(["t1", "2020-01-01T00:00:00Z", "", " ", "nan", '"q"', '"1,5"', "1e400", "x", "1,5", "\u00e9"]))
+CHOICES = st.fixed_dictionaries({}, optional={
+    "columns": st.sampled_from(["1,2", "2,3", "3,1", "x,y", "lon,lat", "GMSL (mm),time", "9,1"]),
+    "tangent_columns": st.sampled_from(["none", "3,4", "dx,dy"]),
+    "id_column": st.sampled_from(["none", "1", "id", "curve", "note"])})
+
+
+@st.composite
+def real_tables(draw) -> bytes:
+    """Tables as they come: a header or none, text among the numbers, ragged
+    rows, blank and comment lines, LF, CRLF or CR line ends."""
+    separator = draw(st.sampled_from([",", ";", "\t", " "]))
+    end = draw(st.sampled_from(["\n", "\r\n", "\r"]))
+    names = draw(st.lists(st.sampled_from(TABLE_NAMES), min_size=2, max_size=5))
+    lines = [separator.join(names)] if draw(st.booleans()) else []
+    for _ in range(draw(st.integers(0, 40))):
+        kind = draw(st.integers(0, 15))
+        if kind == 0:
+            lines.append("")
+        elif kind == 1:
+            lines.append("# a comment")
+        else:
+            width = len(names) if kind > 2 else draw(st.integers(1, 6))
+            plain = st.integers(-999, 999).map(str) if kind > 5 else TABLE_FIELDS
+            lines.append(separator.join(draw(st.lists(plain, min_size=width, max_size=width))))
+    return (end.join(lines) + (end if draw(st.booleans()) else "")).encode()
+
+
+def outcome(parser: CsvParser, data: bytes, step: int):
+    """What a parser makes of the data read ``step`` bytes at a time: its
+    curves, or its error message."""
+    try:
+        for block in iter_blocks(Trickle(data, step)):
+            parser.feed(block)
+        curves = parser.finish()
+    except DataError as error:
+        return str(error)
+    return [(curve.curve_id, curve.line, np.asarray(curve.points).tolist(),
+             None if curve.tangents is None else np.asarray(curve.tangents).tolist()) for curve in curves]
+
+
+@settings(max_examples=300, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(data=real_tables(), choice=CHOICES, step=st.integers(1, 200), hermite=st.booleans())
+def test_any_table_reads_the_same_in_any_blocks_with_or_without_numpy(data, choice, step, hermite):
+    """Only DataError escapes, and the curves (or the error) do not depend on
+    where blocks end nor on which blocks numpy's parser took."""
+    columns = column_choice(**choice)
+    whole = outcome(CsvParser(hermite, columns), data, len(data) + 1)
+    assert outcome(CsvParser(hermite, columns), data, step) == whole
+    assert outcome(LineByLine(hermite, columns), data, step) == whole
+
+
 # ---------------------------------------------------------------- line ends (issue 12)
 
 
@@ -528,8 +593,9 @@ def test_an_unknown_column_name_is_exit_1_naming_the_file_and_line(tmp_path):
     [(["--columns", "x"], "--columns: choose at least 2 coordinate columns"),
      (["--columns", "x,,y"], "empty column name"),
      (["--id-column", "a,b"], "--id-column: choose one column"),
+     (["--tangent-columns", "dx"], "--tangent-columns: choose at least 2 tangent columns"),
      (["--columns", "x,y", "--tangent-columns", "a,b,c"], "3 tangent columns for 2 coordinates")],
-    ids=["one-column", "empty-name", "two-ids", "tangent-count"],
+    ids=["one-column", "empty-name", "two-ids", "one-tangent", "tangent-count"],
 )
 def test_malformed_column_options_are_usage_errors(args, fragment):
     result = run("convert", "-", *args, stdin=CO2, code=2)

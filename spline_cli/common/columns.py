@@ -45,6 +45,8 @@ class ColumnChoice:
                     raise ValueError(f"{option}: empty column name")
         if self.coordinates is not None and len(self.coordinates) < 2:
             raise ValueError("--columns: choose at least 2 coordinate columns (x,y)")
+        if self.tangents and len(self.tangents) < 2:
+            raise ValueError("--tangent-columns: choose at least 2 tangent columns (dx,dy), or none")
         if self.curve_id is not None and len(self.curve_id) > 1:
             raise ValueError("--id-column: choose one column")
         if self.coordinates is not None and self.tangents and len(self.tangents) != len(self.coordinates):
