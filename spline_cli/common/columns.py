@@ -96,13 +96,12 @@ def column_choice(columns: str | Sequence[Spec] | None = None, tangent_columns: 
                   id_column: str | int | None = None) -> ColumnChoice:
     """The ColumnChoice of the three options' values (each None when not
     given); a ValueError says what is wrong with them."""
-    curve_id = id_column if not isinstance(id_column, int) or isinstance(id_column, bool) else (id_column,)
-    if isinstance(curve_id, str) and curve_id.strip() != NO_COLUMN and "," in curve_id:
-        raise ValueError(f"--id-column: choose one column, got {id_column!r}")
+    if isinstance(id_column, int) and not isinstance(id_column, bool):
+        id_column = (id_column,)  # a number, not a list of columns
     return ColumnChoice(
         coordinates=column_list(columns, "--columns"),
         tangents=column_list(tangent_columns, "--tangent-columns", none_allowed=True),
-        curve_id=column_list(curve_id, "--id-column", none_allowed=True),
+        curve_id=column_list(id_column, "--id-column", none_allowed=True),
     )
 
 
