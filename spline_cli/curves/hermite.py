@@ -76,7 +76,7 @@ def _check_slopes(curve: ControlCurve) -> None:
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     points = curve.points
     if curve.tangents is None:
-        raise DataError('hermite needs tangents (dx, dy columns or a JSON "tangents" list)')
+        raise DataError('hermite needs tangents (dx, dy columns, --tangent-columns, or a JSON "tangents" list)')
     if tuple(curve.tangents.shape) != tuple(points.shape):
         raise DataError(f"hermite needs one tangent per point: {len(curve.tangents)} tangents for {len(points)} points")
     if spec.knots == "x":
