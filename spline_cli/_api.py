@@ -31,7 +31,7 @@ from typing import Any, BinaryIO
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shown
 from spline_cli.common.names import DEFAULTS, INPUT_FORMATS, OUTPUT_FORMATS, OVERLAYS, SVG_STYLES
 from spline_cli.curves.base import CurveSpec
 from spline_cli.curves.plan import plan
@@ -484,7 +484,7 @@ def _parameter_array(value: ArrayLike, name: str) -> np.ndarray:
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise DataError(f"{name}: expected a number or a 1-D array of numbers, got {value!r}") from None
+        raise DataError(f"{name}: expected a number or a 1-D array of numbers, got {shown(value)}") from None
     if array.ndim > 1:
         raise DataError(f"{name}: expected a number or a 1-D array of numbers, got shape {array.shape}")
     return array.reshape(-1)
@@ -676,13 +676,13 @@ def _tangent_array(value: ArrayLike | None) -> np.ndarray | None:
 
 def _whole(value: Any, name: str, low: int = 1) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise DataError(f"{name}: expected a whole number >= {low}, got {value!r}")
+        raise DataError(f"{name}: expected a whole number >= {low}, got {shown(value)}")
     return int(value)
 
 
 def _positive(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
-        raise DataError(f"{name}: expected a finite number > 0, got {value!r}")
+        raise DataError(f"{name}: expected a finite number > 0, got {shown(value)}")
     return float(value)
 
 
@@ -726,7 +726,7 @@ def read(source: str | os.PathLike[str] | bytes, format: str | None = None, *,
     from spline_cli.readers.files import parse_bytes, read_curves
 
     if format is not None and format not in INPUT_FORMATS:
-        raise DataError(f"unknown input format {format!r} (one of {', '.join(INPUT_FORMATS)})")
+        raise DataError(f"unknown input format {shown(format)} (one of {', '.join(INPUT_FORMATS)})")
     messages: list[str] = []
     if isinstance(source, (bytes, bytearray, memoryview)):
         curves = parse_bytes(bytes(source), "<bytes>", format, hermite, messages.append)
@@ -803,7 +803,7 @@ def write(target: str | os.PathLike[str] | BinaryIO, curves: Spline | ArrayLike 
         extension = os.path.splitext(path)[1].lower() if path is not None else ""
         format = OUTPUT_EXTENSIONS.get(extension, "csv")
     if format not in OUTPUT_FORMATS:
-        raise DataError(f"unknown output format {format!r} (one of {', '.join(OUTPUT_FORMATS)})")
+        raise DataError(f"unknown output format {shown(format)} (one of {', '.join(OUTPUT_FORMATS)})")
     items = [curves] if isinstance(curves, (Spline, np.ndarray)) else list(curves)
     if not items:
         raise DataError("no curves to write")
@@ -813,7 +813,7 @@ def write(target: str | os.PathLike[str] | BinaryIO, curves: Spline | ArrayLike 
         n = _whole(n, "n")
     if precision is not None and (isinstance(precision, bool) or not isinstance(precision, numbers.Integral)
                                   or not 0 <= precision <= 17):
-        raise DataError(f"precision: expected a whole number from 0 to 17, got {precision!r}")
+        raise DataError(f"precision: expected a whole number from 0 to 17, got {shown(precision)}")
     options = _svg_options(svg, format)
     sampled = [_sampled(item, index if ids is None else ids[index], ids is not None, n)
                for index, item in enumerate(items)]
@@ -838,7 +838,7 @@ def _sampled(item: Any, index: Any, named: bool, n: int | None) -> SampledCurve:
         return SampledCurve(label, partial(sample_blocks, item._plan, count), item.control_points, item.dims,
                             item.ends == "closed", item.segment_count * count + 1, plan=item._plan,
                             samples_per_segment=count)
-    points = _point_array(item, f"curves[{index}]" if not named else f"curve {index!r}")
+    points = _point_array(item, f"curves[{index}]" if not named else f"curve {shown(index)}")
     return SampledCurve(index, lambda: iter((points,)), points, points.shape[1], count=points.shape[0])
 
 
@@ -858,10 +858,10 @@ def _svg_options(given: dict[str, Any], fmt: str) -> SvgOptions:
             else tuple(show)
         for name in names:
             if name not in OVERLAYS:
-                raise DataError(f"show: unknown overlay {name!r} (choose from {', '.join(OVERLAYS)})")
+                raise DataError(f"show: unknown overlay {shown(name)} (choose from {', '.join(OVERLAYS)})")
         options["show"] = names
     if "style" in options and options["style"] not in SVG_STYLES:
-        raise DataError(f"style: expected one of {', '.join(SVG_STYLES)}, got {options['style']!r}")
+        raise DataError(f"style: expected one of {', '.join(SVG_STYLES)}, got {shown(options['style'])}")
     for name in ("stroke", "background"):
         if options.get(name) is not None:
             try:
@@ -871,7 +871,7 @@ def _svg_options(given: dict[str, Any], fmt: str) -> SvgOptions:
     if options.get("stroke_width") is not None:
         width = options["stroke_width"]
         if isinstance(width, bool) or not isinstance(width, numbers.Real) or not math.isfinite(width) or width < 0:
-            raise DataError(f"stroke_width: expected a finite number >= 0, got {width!r}")
+            raise DataError(f"stroke_width: expected a finite number >= 0, got {shown(width)}")
         options["stroke_width"] = float(width)
     for name in ("width", "height"):
         if options.get(name) is not None:

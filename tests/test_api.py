@@ -434,6 +434,41 @@ def test_control_points_are_read_only_and_keep_their_options():
     assert made.build().ends == "double" and made.build().id == "mine"
 
 
+#: Calls that refuse a numpy value, one per check that quotes the value it got.
+NUMPY_ARGUMENTS = {
+    "type": lambda: spline_cli.build(POINTS, type=np.str_("spiral")),
+    "tension": lambda: spline_cli.build(POINTS, tension=np.float64("nan")),
+    "alpha": lambda: spline_cli.build(POINTS, type="catmull-rom", alpha=np.float64(2.0)),
+    "samples": lambda: spline_cli.read(b"[[0, 0], [1, 1]]")[0].build(samples=np.int64(0)),
+    "n": lambda: spline_cli.build(POINTS).sample(np.int64(0)),
+    "spacing": lambda: spline_cli.build(POINTS).sample_spacing(np.float64(-1.0)),
+    "t": lambda: spline_cli.build(POINTS).evaluate(np.array(["a"])),
+    "precision": lambda: spline_cli.write(io.BytesIO(), spline_cli.build(POINTS), "csv", precision=np.int64(20)),
+    "stroke_width": lambda: spline_cli.write(io.BytesIO(), spline_cli.build(POINTS), "svg",
+                                             stroke_width=np.float64(-1.0)),
+    "style": lambda: spline_cli.write(io.BytesIO(), spline_cli.build(POINTS), "svg", style=np.str_("dots")),
+    "show": lambda: spline_cli.write(io.BytesIO(), spline_cli.build(POINTS), "svg", show=[np.str_("dots")]),
+    "ids": lambda: spline_cli.write(io.BytesIO(), [POINTS, np.array([[np.nan, 1.0]])], "csv",
+                                    ids=[np.int64(1), np.int64(2)]),
+    "monotone": lambda: spline_cli.build(np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 2.0]]), type="monotone"),
+}
+
+
+@pytest.mark.parametrize("name", list(NUMPY_ARGUMENTS))
+def test_messages_show_numpy_values_as_plain_numbers(name):
+    with pytest.raises(spline_cli.DataError) as raised:
+        NUMPY_ARGUMENTS[name]()
+    message = str(raised.value)
+    assert not re.search(r"\bnp\.|float64|int64|str_|array\(", message), message
+
+
+def test_a_refused_numpy_value_reads_as_the_number_it_holds():
+    with pytest.raises(spline_cli.DataError, match=r"^n: expected a whole number >= 1, got 0$"):
+        spline_cli.build(POINTS).sample(np.int64(0))
+    with pytest.raises(spline_cli.DataError, match=r"point 2 has x = 1\.0, not greater than point 1's x = 1\.0$"):
+        NUMPY_ARGUMENTS["monotone"]()
+
+
 # ---------------------------------------------------------------- the package
 
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -96,6 +97,25 @@ def test_accepted_input_gives_the_exact_output(tmp_path, entry):
     assert (result.exit_code, result.stderr) == (0, "")
     assert (tmp_path / "out.csv").read_text(encoding="utf-8") == entry["output"]
     assert sorted(os.listdir(tmp_path)) == sorted({entry["input"], "out.csv"})
+
+
+#: What numpy's representations look like in a message: np.float64(1.0), array([1., 2.]), dtype=int64.
+NUMPY_REPR = re.compile(r"\bnp\.|\bnumpy\.|float64|float32|int64|int32|array\(|dtype")
+
+
+def test_no_message_of_the_corpus_shows_a_numpy_representation(tmp_path):
+    """Every error and warning the corpus produces, accepted inputs included:
+    numbers are written as the user wrote them (1.0), never as numpy's
+    np.float64(1.0)."""
+    messages = []
+    for index, entry in enumerate(MANIFEST):
+        directory = tmp_path / str(index)
+        directory.mkdir()
+        shutil.copy(CORPUS / entry["input"], directory / entry["input"])
+        result = convert_in(directory, entry["input"], entry["args"])
+        messages += result.stderr.splitlines()
+    assert len(messages) >= len(ERROR_CASES)
+    assert [message for message in messages if NUMPY_REPR.search(message)] == []
 
 
 def test_the_real_program_reports_the_corpus_the_same_way(tmp_path):

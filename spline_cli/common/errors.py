@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class DataError(Exception):
     """Bad data: exit code 1.  Rendered as ``source:line:column: message``."""
@@ -32,3 +34,14 @@ class DataError(Exception):
         if where:
             return ":".join(where) + ": " + self.message
         return self.message
+
+
+def shown(value: Any, limit: int = 80) -> str:
+    """``repr(value)`` as a message shows it: numpy scalars and arrays as the
+    Python numbers, strings and lists they hold (``1.0``, not
+    ``np.float64(1.0)``; ``[1.0, 2.0]``, not ``array([1., 2.])``), cut to
+    about ``limit`` characters.  No numpy import: told by the type's module."""
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):
+        value = value.tolist()
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -10,21 +10,23 @@ from collections.abc import Callable
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shown
 from spline_cli.curves.base import CurveSpec, LocalPlan, Padding, windows
 from spline_cli.curves.hermite import hermite_segments
 from spline_cli.model.control import ControlCurve
 
 
-def check_increasing_x(points: np.ndarray) -> None:
-    """Monotone interpolation is of y as a function of x: x must increase."""
+def check_increasing_x(points: np.ndarray, line_of: Callable[[int], int | None] = lambda point: None) -> None:
+    """Monotone interpolation is of y as a function of x: x must increase.
+    The error is located at the offending point's input line (``line_of``)."""
     x = points[:, 0]
     bad = np.flatnonzero(~(np.diff(x) > 0.0))
     if bad.size:
         i = int(bad[0]) + 1
         raise DataError(
-            f"monotone needs strictly increasing x (the first coordinate): point {i} has x = {x[i]!r},"
-            f" not greater than point {i - 1}'s x = {x[i - 1]!r}"
+            f"monotone needs strictly increasing x (the first coordinate): point {i} has x = {shown(x[i])},"
+            f" not greater than point {i - 1}'s x = {shown(x[i - 1])}",
+            line=line_of(i),
         )
 
 
@@ -83,6 +85,6 @@ def monotone_segments(zero_ends: bool) -> Callable:
 
 
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
-    check_increasing_x(np.asarray(curve.points, dtype=float))
+    check_increasing_x(np.asarray(curve.points, dtype=float), curve.line_of)
     return LocalPlan(curve.points, None, Padding(1, 1, "repeat"), 4, monotone_segments(zero_ends=spec.ends == "zero"),
                      segments, False)

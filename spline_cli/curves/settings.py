@@ -8,7 +8,7 @@ import math
 from collections.abc import Collection, Mapping
 from typing import Any
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shown
 from spline_cli.common.names import END_POLICIES
 from spline_cli.common.registry import CURVE_TYPES
 from spline_cli.curves.base import CurveSpec
@@ -26,19 +26,19 @@ def check_option(name: str, value: Any, where: str = "") -> Any:
     """Validate one per-curve JSON option; ``where`` prefixes the message."""
     if name == "type":
         if value not in CURVE_TYPES:
-            raise DataError(f"{where}type: unknown curve type {value!r} (one of {', '.join(CURVE_TYPES)})")
+            raise DataError(f"{where}type: unknown curve type {shown(value)} (one of {', '.join(CURVE_TYPES)})")
     elif name == "ends":
         if value not in END_POLICIES:
-            raise DataError(f"{where}ends: unknown end policy {value!r} (one of {', '.join(END_POLICIES)})")
+            raise DataError(f"{where}ends: unknown end policy {shown(value)} (one of {', '.join(END_POLICIES)})")
     elif name in ("tension", "alpha"):
         if type(value) not in (int, float) or not is_finite(value):
-            raise DataError(f"{where}{name}: expected a finite number, got {value!r}")
+            raise DataError(f"{where}{name}: expected a finite number, got {shown(value)}")
         if name == "alpha" and not 0.0 <= value <= 1.0:
-            raise DataError(f"{where}alpha: must be between 0 and 1, got {value!r}")
+            raise DataError(f"{where}alpha: must be between 0 and 1, got {shown(value)}")
         value = float(value)
     elif name == "samples":
         if type(value) is not int or value < 1:
-            raise DataError(f"{where}samples: expected a whole number >= 1, got {value!r}")
+            raise DataError(f"{where}samples: expected a whole number >= 1, got {shown(value)}")
     return value
 
 

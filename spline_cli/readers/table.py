@@ -23,7 +23,7 @@ import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import COORDINATE_NAMES
-from spline_cli.model.control import ControlCurve
+from spline_cli.model.control import ControlCurve, PointLines
 from spline_cli.readers.sources import decode_block, drop_byte_order_mark
 from spline_cli.readers.store import PointStore
 
@@ -234,6 +234,13 @@ class _Group:
         self.tangents = PointStore(tangent_dims) if tangent_dims else None
         self.pending_points: list[list[float]] = []
         self.pending_tangents: list[list[float]] = []
+        self.count = 0  # points read so far
+        self.lines = PointLines()
+
+    def read(self, line: int, count: int = 1) -> None:
+        """The next ``count`` points were read from consecutive lines from ``line``."""
+        self.lines.add(self.count, line, count)
+        self.count += count
 
     def flush(self) -> None:
         if self.pending_points:
@@ -282,6 +289,7 @@ class CsvParser:
         if table.shape[1] != layout.width or not np.isfinite(table).all():
             return False
         group = self._group(self.block, first_line)
+        group.read(first_line, table.shape[0])
         group.points.append(table[:, layout.coords])
         if layout.tangents is not None:
             group.tangents.append(table[:, layout.tangents])
@@ -327,6 +335,7 @@ class CsvParser:
         else:
             key = self.block
         group = self._group(key, number)
+        group.read(number)
         group.pending_points.append(values)
         if layout.tangents is not None:
             group.pending_tangents.append(
@@ -350,6 +359,7 @@ class CsvParser:
                     tangents=None if group.tangents is None else _settle(group.tangents),
                     curve_id=key if self.layout.id_column is not None else None,
                     line=group.first_line,
+                    point_lines=group.lines,
                 )
             )
         return curves
