@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from spline_cli.common.names import END_POLICIES
+from spline_cli.common.fields import FIELD_NAMES, parse_fields
+from spline_cli.common.names import END_POLICIES, OVERLAYS
 from spline_cli.common.registry import CURVE_TYPES
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
@@ -70,6 +71,51 @@ def test_bash_completes_an_option_from_its_start():
 @pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
 def test_bash_completes_the_curve_types():
     assert bash_completes("convert", "--type", "") == list(CURVE_TYPES)
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_completes_an_overlay_name():
+    assert bash_completes("convert", "--show", "cont") == ["control"]
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_completes_the_item_after_the_last_comma_keeping_the_list():
+    assert bash_completes("convert", "--show", "points,cu") == ["points,curvature"]
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_offers_only_the_overlays_not_yet_listed():
+    assert bash_completes("convert", "--show", "control,points,tangents,joints,") == [
+        "control,points,tangents,joints,curvature"]
+    assert bash_completes("convert", "--show", "joints,") == [
+        f"joints,{name}" for name in OVERLAYS if name != "joints"]
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_completes_field_names():
+    assert bash_completes("convert", "--fields", "cur") == ["curve", "curvature"]
+    assert bash_completes("convert", "--fields", "x,dd") == ["x,ddx", "x,ddy", "x,ddz"]
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_offers_curve_only_as_the_first_field():
+    """parse_fields refuses curve anywhere but first: completion does not offer it there."""
+    assert bash_completes("convert", "--fields", "s,cur") == ["s,curvature"]
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_every_completed_field_list_is_accepted():
+    offered = bash_completes("convert", "--fields", "x,")
+    assert {completed.split(",")[1] for completed in offered} == set(FIELD_NAMES) - {"x", "curve"}
+    for completed in offered:
+        assert parse_fields(completed) == tuple(completed.split(","))
+
+
+def test_zsh_completes_an_item_of_a_comma_list():
+    completed = completion(_SPLINE_CLI_COMPLETE="zsh_complete", COMP_WORDS="spline-cli convert --show points,cu",
+                           COMP_CWORD="3")
+    lines = completed.stdout.splitlines()
+    assert [lines[index + 1] for index in range(0, len(lines), 3)] == ["points,curvature"]
 
 
 def test_zsh_is_offered_the_end_policies():

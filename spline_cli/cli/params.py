@@ -15,10 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from spline_cli.common.fields import parse_fields
+from spline_cli.common.fields import FIELD_NAMES, parse_fields
 from spline_cli.common.names import OVERLAYS
 
 if TYPE_CHECKING:
+    from click.shell_completion import CompletionItem
+
     from spline_cli.pipeline.progress import NoProgress
 
 EXIT_DATA, EXIT_INTERNAL = 1, 3
@@ -51,6 +53,19 @@ class FiniteFloat(click.ParamType):
         return number
 
 
+def complete_list(incomplete: str, names: tuple[str, ...], first_only: tuple[str, ...] = ()) -> list[CompletionItem]:
+    """Shell completion of the last item of a comma-separated list:
+    ``points,cu`` -> ``points,curvature``.  Names already listed are not
+    offered again, nor those of ``first_only`` after the first item."""
+    from click.shell_completion import CompletionItem  # only when completing: not at start-up
+
+    done, _, start = incomplete.rpartition(",")
+    listed = {name.strip() for name in done.split(",")} if done else set()
+    prefix = done + "," if done else ""
+    return [CompletionItem(prefix + name) for name in names
+            if name.startswith(start.strip()) and name not in listed and not (done and name in first_only)]
+
+
 class ShowList(click.ParamType):
     """Comma-separated overlay names."""
 
@@ -66,11 +81,17 @@ class ShowList(click.ParamType):
                 self.fail(f"unknown overlay {name!r} (choose from {', '.join(self.choices)})", param, ctx)
         return names
 
+    def shell_complete(self, ctx, param, incomplete):
+        return complete_list(incomplete, self.choices)
+
 
 class FieldList(click.ParamType):
     """Comma-separated output fields (spline_cli.common.fields)."""
 
     name = "list"
+
+    def shell_complete(self, ctx, param, incomplete):
+        return complete_list(incomplete, FIELD_NAMES, first_only=("curve",))
 
     def convert(self, value, param, ctx):
         if isinstance(value, tuple):

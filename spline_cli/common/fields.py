@@ -19,6 +19,8 @@ from spline_cli.common.errors import DataError
 #: their derivatives dx, ..., ddx, ...
 SCALAR_FIELDS = ("curve", "segment", "u", "t", "speed", "curvature", "s")
 _COORDINATE = re.compile(r"(d{0,2})(x|y|z|x([4-9]|[1-9][0-9]+))")
+#: The names --fields offers (in --help, its messages and shell completion); x4, ... are accepted too.
+FIELD_NAMES = (*SCALAR_FIELDS[:4], "x", "y", "z", "dx", "dy", "dz", "ddx", "ddy", "ddz", *SCALAR_FIELDS[4:])
 #: Fields written as integers.
 INTEGER_FIELDS = ("segment",)
 
@@ -42,10 +44,7 @@ def parse_fields(text: str) -> tuple[str, ...]:
         if not name:
             raise ValueError(f"empty field name in {text!r}")
         if name not in SCALAR_FIELDS and coordinate_index(name) is None:
-            raise ValueError(
-                f"unknown field {name!r} (choose from {', '.join(SCALAR_FIELDS[:4])}, x, y, z,"
-                f" dx, dy, dz, ddx, ddy, ddz, {', '.join(SCALAR_FIELDS[4:])})"
-            )
+            raise ValueError(f"unknown field {name!r} (choose from {', '.join(FIELD_NAMES)})")
     repeated = sorted({name for name in names if names.count(name) > 1})
     if repeated:
         raise ValueError(f"field {repeated[0]!r} is given twice")
