@@ -263,6 +263,35 @@ def test_out_dir_refuses_two_inputs_with_the_same_name(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+GEOJSON_LINE = '{"type": "LineString", "coordinates": [[0, 0], [1, 2], [2, 0], [3, 2]]}'
+
+
+@pytest.mark.parametrize(("name", "text", "output"), [("AFG.geo.json", GEOJSON_LINE, "AFG.svg"),
+                                                      ("BEL.GEO.JSON", GEOJSON_LINE, "BEL.svg"),
+                                                      ("trail.geojson", GEOJSON_LINE, "trail.svg"),
+                                                      ("pts.v2.csv", ZIGZAG, "pts.v2.svg"),
+                                                      ("pts.json.csv", ZIGZAG, "pts.json.svg"),
+                                                      ("points", ZIGZAG, "points.svg")],
+                         ids=["geo.json", "GEO.JSON", "geojson", "two-dots", "json.csv", "no-extension"])
+def test_out_dir_names_each_output_after_the_input_stem_that_make_matches(tmp_path, name, text, output):
+    """The stem is what make's % matches in out/%.svg: data/%.geo.json (or %.csv):
+    a .geo.json counts whole, any other name loses only its last extension."""
+    source = write(tmp_path / name, text)
+    out = tmp_path / "out"
+    run("convert", "--out-dir", str(out), "--to", "svg", str(source))
+    assert os.listdir(out) == [output]
+    assert (out / output).read_bytes() == run("convert", "--to", "svg", str(source)).stdout_bytes
+
+
+def test_out_dir_refuses_a_geo_json_and_a_json_of_the_same_stem_naming_both(tmp_path):
+    first = write(tmp_path / "AFG.geo.json", GEOJSON_LINE)
+    second = write(tmp_path / "AFG.json", ZIGZAG_JSON)
+    out = tmp_path / "out"
+    result = run("convert", "--out-dir", str(out), "--to", "svg", str(first), str(second), code=2)
+    assert result.stderr.splitlines()[-1] == f"Error: {first} and {second} would both be written to {out}/AFG.svg"
+    assert not out.exists()
+
+
 def test_out_dir_never_overwrites_an_input(tmp_path, zigzag):
     result = run("convert", "--out-dir", str(tmp_path), str(zigzag), code=2)
     assert "also an input" in result.stderr

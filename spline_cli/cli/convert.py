@@ -151,18 +151,18 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
 
 
 def _batch_targets(inputs: list[str], out_dir: str, fmt: str) -> list[tuple[str, str]]:
-    """(input, output) for every input: out_dir/<input's name>.<fmt>, never an input."""
+    """(input, output) for every input: out_dir/<input's stem>.<fmt> (spline_cli.pipeline.outputs), never an input."""
+    from spline_cli.pipeline.outputs import batch_targets
+
     if "-" in inputs:
         raise click.UsageError("--out-dir needs input files, not standard input")
-    targets: dict[str, str] = {}
-    for path in inputs:
-        name = os.path.splitext(os.path.basename(path))[0] + "." + fmt
-        target = os.path.join(out_dir, name)
-        if target in targets.values():
-            raise click.UsageError(f"two inputs would both be written to {target}")
+    try:
+        targets = batch_targets(inputs, out_dir, fmt)
+    except ValueError as error:
+        raise click.UsageError(str(error)) from None
+    for _path, target in targets:
         _check_not_an_input(target, inputs)
-        targets[path] = target
-    return list(targets.items())
+    return targets
 
 
 def _run_single(inputs: list[str], output: str | None, input_format: str | None, fmt: str, options: ConvertOptions,
