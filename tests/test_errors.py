@@ -511,3 +511,52 @@ def test_full_standard_output_is_bad_data(tmp_path):
     completed = run_shell('printf "0 0\\n1 1\\n" | "$SPLINE_CLI" convert > /dev/full', tmp_path)
     assert completed.returncode == 1
     assert completed.stderr == b"spline-cli: error: cannot write to standard output: No space left on device\n"
+
+
+#: Every command and the group's own output, each writing something to standard output.
+STDOUT_COMMANDS = {
+    "convert": '"$SPLINE_CLI" convert pts.txt',
+    "info": '"$SPLINE_CLI" info pts.txt',
+    "info-json": '"$SPLINE_CLI" info --json pts.txt',
+    "diff": '"$SPLINE_CLI" diff a.csv b.csv',
+    "help": '"$SPLINE_CLI" --help',
+    "convert-help": '"$SPLINE_CLI" convert --help',
+    "version": '"$SPLINE_CLI" --version',
+    "completion": '_SPLINE_CLI_COMPLETE=bash_source "$SPLINE_CLI"',
+}
+
+
+@pytest.fixture()
+def stdout_inputs(tmp_path: Path) -> Path:
+    (tmp_path / "pts.txt").write_text("0 0\n1 1\n2 0\n")
+    (tmp_path / "a.csv").write_text("x,y\n0.0,0.0\n1.0,1.0\n")
+    (tmp_path / "b.csv").write_text("x,y\n0.0,0.0\n1.0,1.5\n")
+    return tmp_path
+
+
+@pytest.mark.parametrize("command", list(STDOUT_COMMANDS))
+def test_every_command_writes_its_output_to_a_working_standard_output(stdout_inputs, command):
+    completed = run_shell(STDOUT_COMMANDS[command], stdout_inputs)
+    assert completed.returncode == (1 if command == "diff" else 0), completed.stderr  # diff: the files differ
+    assert completed.stdout and completed.stderr == b""
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("command", list(STDOUT_COMMANDS))
+def test_every_command_reports_a_full_standard_output_in_one_line(stdout_inputs, command):
+    completed = run_shell(STDOUT_COMMANDS[command] + " > /dev/full", stdout_inputs)
+    assert completed.returncode == 1
+    assert completed.stderr == b"spline-cli: error: cannot write to standard output: No space left on device\n"
+
+
+@pytest.mark.parametrize("command", list(STDOUT_COMMANDS))
+def test_every_command_reports_a_closed_standard_output_instead_of_losing_its_output(stdout_inputs, command):
+    completed = run_shell(STDOUT_COMMANDS[command] + " >&-", stdout_inputs)
+    assert completed.returncode == 1
+    assert completed.stderr == b"spline-cli: error: cannot write to standard output: it is closed\n"
+
+
+def test_a_closed_standard_output_does_not_stop_a_conversion_to_a_file(stdout_inputs):
+    completed = run_shell('"$SPLINE_CLI" convert pts.txt -o out.csv >&-', stdout_inputs)
+    assert (completed.returncode, completed.stderr) == (0, b"")
+    assert (stdout_inputs / "out.csv").read_text().startswith("x,y\n0.0,0.0\n")

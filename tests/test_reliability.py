@@ -228,27 +228,133 @@ def big_input(tmp_path_factory) -> Path:
     return path
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_during_a_long_conversion_leaves_the_existing_output_and_no_temporary(tmp_path, big_input, signum):
-    (tmp_path / "big.txt").symlink_to(big_input)
-    (tmp_path / "out.svg").write_bytes(PRECIOUS)
+#: The stopping signals, their exit status (128 + the number) and their one line on stderr.
+STOPS = {
+    "SIGHUP": (signal.SIGHUP, 129, b"spline-cli: hung up\n"),
+    "SIGINT": (signal.SIGINT, 130, b"spline-cli: interrupted\n"),
+    "SIGTERM": (signal.SIGTERM, 143, b"spline-cli: terminated\n"),
+}
+
+
+def start(arguments: list[str], cwd: Path) -> subprocess.Popen:
     # A test run started in the background (`make test &`) inherits SIGINT
     # ignored, and a program rightly keeps it so; the child gets the default.
-    process = subprocess.Popen([str(CONSOLE_SCRIPT), "convert", "big.txt", "-n", "64", "-o", "out.svg"],
-                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 60
-    while not any(name.endswith(".tmp") for name in os.listdir(tmp_path)):  # writing has begun
-        assert process.poll() is None, "finished before it could be interrupted"
+    return subprocess.Popen([str(CONSOLE_SCRIPT), *arguments], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def wait_for(condition, process: subprocess.Popen, seconds: float = 60) -> None:
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert process.poll() is None, "finished before it could be stopped"
         assert time.monotonic() < deadline
         time.sleep(0.005)
+
+
+@pytest.mark.parametrize("name", list(STOPS))
+def test_a_signal_during_a_long_conversion_leaves_the_existing_output_and_no_temporary(tmp_path, big_input, name):
+    signum, status, line = STOPS[name]
+    (tmp_path / "big.txt").symlink_to(big_input)
+    (tmp_path / "out.svg").write_bytes(PRECIOUS)
+    process = start(["convert", "big.txt", "-n", "64", "-o", "out.svg"], tmp_path)
+    wait_for(lambda: any(name.endswith(".tmp") for name in os.listdir(tmp_path)), process)  # writing has begun
     process.send_signal(signum)
     stdout, stderr = process.communicate(timeout=60)
-    assert process.returncode in (130, 128 + signum, -signum), stderr
-    assert b"Traceback" not in stderr
-    assert stderr in (b"", b"spline-cli: interrupted\n")
+    assert (process.returncode, stderr, stdout) == (status, line, b"")
     assert (tmp_path / "out.svg").read_bytes() == PRECIOUS
     assert sorted(os.listdir(tmp_path)) == ["big.txt", "out.svg"]
+
+
+def test_a_signal_during_info_exits_with_its_status_and_line(tmp_path, big_input):
+    """Every command, not only convert: the signals are the program's, not a command's."""
+    process = start(["info", str(big_input)], tmp_path)
+    time.sleep(1.0)  # reading and measuring 200,000 points takes several seconds
+    assert process.poll() is None, "finished before it could be stopped"
+    process.send_signal(signal.SIGTERM)
+    stdout, stderr = process.communicate(timeout=60)
+    assert (process.returncode, stderr, stdout) == (143, b"spline-cli: terminated\n", b"")
+
+
+@pytest.fixture(scope="module")
+def many_inputs(tmp_path_factory) -> list[Path]:
+    """120 files of 3,000 points: with -n 64 to SVG, about ten seconds of work on two cores."""
+    folder = tmp_path_factory.mktemp("many")
+    t = np.arange(3000, dtype=float)
+    paths = []
+    for index in range(120):
+        path = folder / f"f{index:03d}.txt"
+        np.savetxt(path, np.column_stack([t, np.sin(t + index)]), fmt="%.6f")
+        paths.append(path)
+    return paths
+
+
+@pytest.mark.parametrize("name", ["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_signal_stops_a_batch_within_a_second_and_leaves_only_whole_outputs(tmp_path, many_inputs, name, jobs):
+    """The workers stop in the middle of their files (not after every chunk
+    handed to them) and remove their temporary files; each output that is
+    there is complete: the bytes of the same file converted alone."""
+    signum, status, line = STOPS[name]
+    out = tmp_path / "out"
+    process = start(["convert", "--out-dir", str(out), "--to", "svg", "-n", "64", "-j", jobs,
+                     *map(str, many_inputs)], tmp_path)
+    wait_for(lambda: out.is_dir() and any(name.endswith(".svg") for name in os.listdir(out)), process)
+    sent = time.monotonic()
+    process.send_signal(signum)
+    stdout, stderr = process.communicate(timeout=60)
+    stopped_after = time.monotonic() - sent
+    assert (process.returncode, stderr, stdout) == (status, line, b"")
+    assert stopped_after < 1.0, f"took {stopped_after:.2f} s to stop"
+    names = sorted(os.listdir(out))
+    assert names and all(name.endswith(".svg") for name in names), names  # no temporary file
+    assert len(names) < len(many_inputs)
+    for name in names[:1] + names[-1:]:
+        source = many_inputs[int(name[1:4])]
+        alone = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(source), "--to", "svg", "-n", "64"],
+                               capture_output=True, timeout=60, check=True)
+        assert (out / name).read_bytes() == alone.stdout, name
+
+
+def test_temporary_files_name_their_host_and_process(tmp_path, big_input):
+    (tmp_path / "big.txt").symlink_to(big_input)
+    process = start(["convert", "big.txt", "-n", "64", "-o", "out.svg"], tmp_path)
+    wait_for(lambda: any(name.endswith(".tmp") for name in os.listdir(tmp_path)), process)
+    (temporary,) = [name for name in os.listdir(tmp_path) if name.endswith(".tmp")]
+    process.kill()
+    process.communicate(timeout=60)
+    host = re.sub(r"[^A-Za-z0-9-]", "-", os.uname().nodename)[:32]
+    assert re.fullmatch(rf"\.out\.svg\.spline-cli-{re.escape(host)}\.{process.pid}\.[a-z0-9_]+\.tmp", temporary)
+
+
+def test_a_run_removes_the_temporary_files_a_killed_run_left_and_nothing_else(tmp_path, big_input):
+    """kill -9 leaves its temporary file (nothing can remove it then); the
+    next run that writes into that folder removes it, but not the temporary
+    file of a process still running, another host's, or a file that only
+    looks similar."""
+    (tmp_path / "big.txt").symlink_to(big_input)
+    killed = start(["convert", "big.txt", "-n", "64", "-o", "out.svg"], tmp_path)
+    wait_for(lambda: any(name.endswith(".tmp") for name in os.listdir(tmp_path)), killed)
+    killed.kill()
+    killed.communicate(timeout=60)
+    (left,) = [name for name in os.listdir(tmp_path) if name.endswith(".tmp")]
+    host = re.sub(r"[^A-Za-z0-9-]", "-", os.uname().nodename)[:32]
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        kept = [f".b.csv.spline-cli-{host}.{sleeper.pid}.abcd1234.tmp",  # a live process's
+                f".c.csv.spline-cli-other-host.{killed.pid}.abcd1234.tmp",  # another host's
+                f".d.csv.{killed.pid}.tmp", "e.spline-cli.tmp", "notes.txt"]
+        for name in kept:
+            (tmp_path / name).write_text("keep\n")
+        (tmp_path / "pts.txt").write_text("0 0\n1 1\n")
+        completed = subprocess.run([str(CONSOLE_SCRIPT), "convert", "pts.txt", "-o", "pts.csv"], cwd=tmp_path,
+                                   capture_output=True, timeout=60, check=False)
+        assert (completed.returncode, completed.stderr) == (0, b"")
+        assert left not in os.listdir(tmp_path)
+        assert sorted(os.listdir(tmp_path)) == sorted(["big.txt", "pts.txt", "pts.csv", *kept])
+    finally:
+        sleeper.kill()
+        sleeper.wait()
 
 
 # ---------------------------------------------------------------- output files

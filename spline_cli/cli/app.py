@@ -3,11 +3,22 @@
 from __future__ import annotations
 
 import signal
+import sys
 
 import click
 
 from spline_cli import __version__
 from spline_cli.cli.helptext import EXAMPLES
+from spline_cli.cli.params import (
+    EXIT_DATA,
+    StandardOutput,
+    Stopped,
+    fail,
+    guard_standard_output,
+    handle_signals,
+    stopped,
+)
+from spline_cli.common.errors import DataError
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"])
@@ -22,9 +33,27 @@ def cli() -> None:
 
 
 def main() -> None:
+    """The console script and ``python -m spline_cli``: the group, with the
+    process-wide settings a library must not make (signals, standard output)."""
     # Die quietly on a closed pipe (`spline-cli ... | head`), like other Unix tools.
     if hasattr(signal, "SIGPIPE"):
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
-    cli(prog_name="spline-cli")
-
-
+    handle_signals()
+    guard_standard_output()
+    try:
+        cli(prog_name="spline-cli")
+    except DataError as error:  # click's own output failed: --help or --version into a full or closed stdout
+        fail(str(error), EXIT_DATA)
+    except Stopped as stop:  # a signal outside a command (while parsing the options)
+        stopped(stop.signum)
+    finally:
+        # Whatever is still buffered is written now, while a failure can be reported (once).
+        output = sys.stdout
+        if isinstance(output, StandardOutput):
+            try:
+                if not output.failed:
+                    output.flush()
+            except DataError as error:
+                fail(str(error), EXIT_DATA)
+            finally:
+                output.release()

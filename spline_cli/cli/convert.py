@@ -6,13 +6,14 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
+from contextlib import closing
 from typing import TYPE_CHECKING
 
 import click
 
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import curve_options, explicit_settings, sampling_options, svg_options
-from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
+from spline_cli.cli.params import EXIT_DATA, FieldList, exit_codes, say, warner
 from spline_cli.common.names import CHUNK_SEGMENTS, MAX_SAMPLES, OUTPUT_FORMATS
 from spline_cli.common.registry import TYPES
 
@@ -89,7 +90,6 @@ Options given on the command line win over a JSON curve's own options.
 @click.pass_context
 def convert(ctx: click.Context, inputs, settings, input_format, output_format, output, out_dir, jobs, precision,
             svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:
-    catch_termination()
     explicit = explicit_settings(ctx)
     inputs = list(inputs) or ["-"]
     fmt, targets = _check_options(inputs, output, out_dir, output_format, sampling, fields, explicit)
@@ -186,12 +186,13 @@ def _run_batch(targets: list[tuple[str, str]], out_dir: str, input_format: str |
             os.makedirs(out_dir, exist_ok=True)
         except OSError as error:
             raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
-        for _path, error, messages in convert_batch(targets, input_format, fmt, options, jobs or available_cores(),
-                                                    progress):
-            for message in messages:
-                warn(message)
-            if error is not None:
-                say(f"spline-cli: error: {error}", progress)
-                failures += 1
+        batch = convert_batch(targets, input_format, fmt, options, jobs or available_cores(), progress)
+        with closing(batch):  # a signal stops the workers now, not when the generator is collected
+            for _path, error, messages in batch:
+                for message in messages:
+                    warn(message)
+                if error is not None:
+                    say(f"spline-cli: error: {error}", progress)
+                    failures += 1
     if failures:
         sys.exit(EXIT_DATA)

@@ -1,12 +1,15 @@
-"""What the commands share: option types, messages on stderr and the
-mapping of exceptions to exit codes (docs/reference.md section 7): 0
-success, 1 bad data, 2 bad usage (click's convention), 3 an internal error
-(a bug: please report it).  No numpy here.
+"""What the commands share: option types, messages on stderr, standard
+output, signals and the mapping of exceptions to exit codes
+(docs/reference.md section 7): 0 success, 1 bad data, 2 bad usage (click's
+convention), 3 an internal error (a bug: please report it), 128 + N stopped
+by signal N (SIGHUP 129, SIGINT 130, SIGTERM 143).  No numpy here.
 """
 
 from __future__ import annotations
 
+import errno
 import math
+import os
 import signal
 import sys
 from collections.abc import Callable, Iterator
@@ -15,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from spline_cli.common.errors import DataError
 from spline_cli.common.fields import FIELD_NAMES, parse_fields
 from spline_cli.common.names import OVERLAYS
 
@@ -143,16 +147,15 @@ def fail(message: str, code: int) -> None:
 @contextmanager
 def exit_codes(debug: bool) -> Iterator[None]:
     """Map what a command raises to the exit codes of docs/reference.md section 7: bad data is 1 with
-    one line on stderr, an interrupt 130, a bug 3 (traceback only with --debug)."""
-    from spline_cli.common.errors import DataError
-
+    one line on stderr, a stopping signal 128 + its number, a bug 3 (traceback only with --debug)."""
     try:
         yield
     except DataError as error:
         fail(str(error), EXIT_DATA)
-    except KeyboardInterrupt:
-        click.echo("spline-cli: interrupted", err=True)
-        sys.exit(130)
+    except Stopped as stop:
+        stopped(stop.signum)
+    except KeyboardInterrupt:  # SIGINT where handle_signals was not called (the library, CliRunner)
+        stopped(signal.SIGINT)
     except MemoryError:
         fail("out of memory: the input or the requested samples are too large", EXIT_DATA)
     except (click.exceptions.Exit, click.ClickException, SystemExit):
@@ -170,12 +173,158 @@ def exit_codes(debug: bool) -> Iterator[None]:
         sys.exit(EXIT_INTERNAL)
 
 
-def on_signal(number: int, frame: Any) -> None:
-    """Unwind normally, so that temporary output files are removed."""
-    raise KeyboardInterrupt
+# ---------------------------------------------------------------- signals
+
+#: The signals that stop the program cleanly, with the word its one line on stderr says.
+STOP_SIGNALS = {
+    getattr(signal, name): word
+    for name, word in (("SIGHUP", "hung up"), ("SIGINT", "interrupted"), ("SIGTERM", "terminated"))
+    if hasattr(signal, name)
+}
 
 
-def catch_termination() -> None:
-    """SIGTERM unwinds like an interrupt (no partial output is left)."""
-    signal.signal(signal.SIGTERM, on_signal)
+class Stopped(BaseException):
+    """A stopping signal arrived.  A BaseException, like KeyboardInterrupt:
+    ``except Exception`` does not swallow it, while every ``finally`` and
+    ``with`` on the way out still runs (the temporary output is removed, a
+    batch stops its workers).  It is not a KeyboardInterrupt, which click
+    would turn into "Aborted!" and exit status 1."""
 
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def on_signal(signum: int, frame: Any) -> None:
+    """Unwind with Stopped; further stopping signals are ignored, so that the
+    cleanup itself is not cut short."""
+    for other in STOP_SIGNALS:
+        signal.signal(other, signal.SIG_IGN)
+    raise Stopped(signum)
+
+
+def handle_signals() -> None:
+    """SIGHUP, SIGINT and SIGTERM stop the program with its line on stderr
+    and exit status 128 + the signal's number, leaving no partial output.  A
+    signal the program was started with ignored (``nohup``, a background
+    job's SIGINT) stays ignored."""
+    for signum in STOP_SIGNALS:
+        if signal.getsignal(signum) != signal.SIG_IGN:
+            signal.signal(signum, on_signal)
+
+
+def stopped(signum: int) -> None:
+    """The line of a stopping signal on stderr, then exit with 128 + its number."""
+    try:
+        click.echo(f"spline-cli: {STOP_SIGNALS.get(signum, 'stopped')}", err=True)
+    except OSError:  # stderr is gone too: the status still says it
+        pass
+    sys.exit(128 + signum)
+
+
+# ---------------------------------------------------------------- standard output
+
+
+class StandardOutput:
+    """``sys.stdout`` (or, as ``.buffer``, its binary stream) whose failures
+    are data errors: ``cannot write to standard output: No space left on
+    device`` (``> /dev/full``), or ``...: it is closed`` (``>&-``), exit
+    status 1, one line, for every command and for --help and --version alike.
+
+    The first failure sticks: every later write or flush raises it again
+    (nothing written after lost data is worth having), and ``release``
+    sends what is still buffered to /dev/null, so that the interpreter's
+    flush at exit adds no second message.  A closed pipe (``| head``) is
+    left to SIGPIPE, as before.  ``stream`` None: standard output is closed.
+    """
+
+    def __init__(self, stream: Any, binary: bool = False, failures: list[DataError] | None = None) -> None:
+        self._stream = stream
+        self._binary = binary
+        self._failures = [] if failures is None else failures  # shared with the text or binary twin
+
+    @property
+    def failed(self) -> bool:
+        return bool(self._failures)
+
+    def write(self, data: Any) -> int:
+        if isinstance(data, str) == self._binary:  # as a real stream would: click probes with empty writes
+            raise TypeError(f"write() argument must be {'bytes' if self._binary else 'str'}")
+        if not data:
+            return 0
+        return self._guarded(self._stream.write if self._stream is not None else None, data)
+
+    def writelines(self, lines: Any) -> None:
+        for line in lines:
+            self.write(line)
+
+    def flush(self) -> None:
+        if self._stream is not None or self._failures:
+            self._guarded(self._stream.flush if self._stream is not None else None)
+
+    def _guarded(self, operation: Callable[..., Any] | None, *args: Any) -> Any:
+        if self._failures:
+            raise self._failures[0]
+        if operation is None:
+            self._failures.append(DataError("cannot write to standard output: it is closed"))
+            raise self._failures[0]
+        try:
+            return operation(*args)
+        except BrokenPipeError:
+            raise
+        except OSError as error:
+            self._failures.append(DataError(f"cannot write to standard output: {error.strerror or error}"))
+            raise self._failures[0] from None
+
+    @property
+    def buffer(self) -> StandardOutput:
+        return StandardOutput(None if self._stream is None else self._stream.buffer, True, self._failures)
+
+    def isatty(self) -> bool:
+        return self._stream is not None and self._stream.isatty()
+
+    def fileno(self) -> int:
+        if self._stream is None:
+            raise OSError(errno.EBADF, "standard output is closed")
+        return self._stream.fileno()
+
+    def __getattr__(self, name: str) -> Any:
+        if self._stream is None:
+            closed = {"encoding": "utf-8", "errors": "strict", "closed": False, "name": "<stdout>"}
+            if name in closed:
+                return closed[name]
+            raise AttributeError(name)
+        return getattr(self._stream, name)
+
+    def release(self) -> None:
+        """After a failure: ``sys.stdout`` becomes the stream underneath
+        again, its descriptor /dev/null, where its leftovers are flushed at
+        exit (a closed standard output becomes None again)."""
+        if not self._failures:
+            return
+        if self._stream is not None:
+            try:
+                descriptor = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(descriptor, self._stream.fileno())
+                os.close(descriptor)
+            except (OSError, ValueError):
+                return
+        if sys.stdout is self:
+            sys.stdout = self._stream
+
+
+def guard_standard_output() -> None:
+    """Make ``sys.stdout`` a StandardOutput.  When the program was started
+    with descriptor 1 closed, /dev/null takes that number, so that no file
+    opened later (an input, a temporary output) receives what is meant for
+    standard output."""
+    if sys.stdout is None:
+        try:
+            os.fstat(1)
+        except OSError:
+            descriptor = os.open(os.devnull, os.O_WRONLY)
+            if descriptor != 1:
+                os.dup2(descriptor, 1)
+                os.close(descriptor)
+    if not isinstance(sys.stdout, StandardOutput):
+        sys.stdout = StandardOutput(sys.stdout)

@@ -263,7 +263,14 @@ def convert_batch(
 ) -> Iterator[tuple[str, str | None, list[str]]]:
     """Convert each (input, output) pair; yields (input, error, warnings) in
     input order.  With jobs > 1 the files are spread over worker processes
-    (a bad file does not stop the others).  ``progress`` counts the files done."""
+    (a bad file does not stop the others).  ``progress`` counts the files done.
+
+    Closing the generator early (``contextlib.closing``), or an exception
+    such as a stopping signal while it runs, stops the batch at once: the
+    files not begun are dropped, the workers stop in the middle of their
+    files and remove their temporary outputs (``_start_worker``), and the
+    outputs already complete stay.
+    """
     work = [(path, target, input_format, fmt, options) for path, target in pairs]
     workers = min(jobs, len(work))
     progress.phase("converting", len(work), "files")
@@ -278,7 +285,45 @@ def convert_batch(
 
     chunk = max(1, len(work) // (workers * 8))
     context = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods() else None)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    others = set(multiprocessing.active_children())
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker)
+    try:
         for job, (error, messages) in zip(work, pool.map(convert_one, work, chunksize=chunk), strict=True):
             progress.advance(1)
             yield job[0], error, messages
+    except BaseException:  # a signal, the generator closed early, a broken pool
+        _stop_workers(pool, others)
+        raise
+    pool.shutdown()
+
+
+def _start_worker() -> None:
+    """A batch worker's signals: SIGTERM, which the batch sends to stop it,
+    removes its temporary output and ends it at once (it does not finish
+    its file, nor the rest of its chunk); SIGINT and SIGHUP, which a
+    terminal sends to the whole process group, are left to the batch."""
+    import os
+    import signal
+
+    from spline_cli.writers.atomic import remove_temporaries
+
+    def stop(signum: int, frame: Any) -> None:
+        remove_temporaries()
+        os._exit(128 + signum)
+
+    for name, handler in (("SIGTERM", stop), ("SIGINT", signal.SIG_IGN), ("SIGHUP", signal.SIG_IGN)):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), handler)
+
+
+def _stop_workers(pool: Any, others: set[Any]) -> None:
+    """Drop the files not begun, SIGTERM the pool's workers (the children
+    that are not among ``others``) and wait for them to end."""
+    import multiprocessing
+
+    pool.shutdown(wait=False, cancel_futures=True)
+    workers = [child for child in multiprocessing.active_children() if child not in others]
+    for worker in workers:
+        worker.terminate()
+    for worker in workers:
+        worker.join(timeout=5)

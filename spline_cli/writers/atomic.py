@@ -1,10 +1,22 @@
 """Atomic output: a failed run never leaves a partial file or replaces an
 existing one (docs/reference.md section 7).  Data goes to a temporary file beside the
-target, which is renamed over it only when everything was written."""
+target, which is renamed over it only when everything was written.
+
+A temporary file is named ``.NAME.spline-cli-HOST.PID.XXXXXXXX.tmp``: the
+target's name, then the host and process that write it.  A run that is
+killed outright (``kill -9``, a power cut) cannot remove its own, so every
+run, the first time it writes into a directory, removes the temporary
+files there that a process of this host which no longer exists left
+behind; any other file, a live process's or another host's (a shared
+network folder), is left alone.  ``remove_temporaries`` removes this
+process's own at once, for a batch worker stopped by a signal.
+"""
 
 from __future__ import annotations
 
 import os
+import re
+import signal
 import stat
 import sys
 import tempfile
@@ -13,6 +25,75 @@ from contextlib import contextmanager
 from typing import BinaryIO
 
 from spline_cli.common.errors import DataError
+
+#: What a temporary file's name holds after the target's: the writer's tag, host and process.
+TEMPORARY_TAG = "spline-cli"
+_TEMPORARY = re.compile(rf"\.{TEMPORARY_TAG}-(?P<host>[A-Za-z0-9-]*)\.(?P<pid>[0-9]+)\.[A-Za-z0-9_]+\.tmp")
+#: The temporary files this process has open now, and the directories it has swept.
+_LIVE: set[str] = set()
+_SWEPT: set[str] = set()
+#: The signals blocked while a temporary file is created and recorded (a handler sees it recorded or not at all).
+_BLOCKED = {getattr(signal, name) for name in ("SIGHUP", "SIGINT", "SIGTERM") if hasattr(signal, name)}
+
+
+def _host() -> str:
+    """This host's name as a temporary file carries it: letters, digits and hyphens, at most 32."""
+    try:
+        name = os.uname().nodename
+    except AttributeError:  # not POSIX
+        name = ""
+    return re.sub(r"[^A-Za-z0-9-]", "-", name)[:32]
+
+
+def temporary_prefix(target: str) -> str:
+    """``.NAME.spline-cli-HOST.PID.`` for ``target``; NAME is cut to 64 bytes
+    so that the whole name stays within the file system's 255."""
+    name = os.fsdecode(os.fsencode(os.path.basename(target))[:64])
+    return f".{name}.{TEMPORARY_TAG}-{_host()}.{os.getpid()}."
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # EPERM: it exists, as another user's process
+        return True
+    return True
+
+
+def remove_stale_temporaries(directory: str) -> list[str]:
+    """Remove the temporary files in ``directory`` that a process of this
+    host which has died left behind (POSIX only: elsewhere nothing is
+    removed); returns their names."""
+    if os.name != "posix":
+        return []
+    host, removed = _host(), []
+    try:
+        entries = os.scandir(directory)
+    except OSError:
+        return []
+    with entries:
+        for entry in entries:
+            name = entry.name
+            match = _TEMPORARY.search(name) if name.startswith(".") and name.endswith(".tmp") else None
+            if match is None or match.end() != len(name) or match["host"] != host:
+                continue
+            pid = int(match["pid"])
+            if pid != os.getpid() and not _alive(pid):
+                try:
+                    os.unlink(entry.path)
+                    removed.append(name)
+                except OSError:
+                    pass
+    return removed
+
+
+def remove_temporaries() -> None:
+    """Remove this process's temporary files now (a stopped batch worker)."""
+    for path in list(_LIVE):
+        _remove(path)
+        _LIVE.discard(path)
 
 
 def _umask() -> int:
@@ -43,13 +124,22 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
     if os.path.isdir(path):
         raise DataError(f"cannot write {path}: it is a directory")
     target = os.path.realpath(path)  # through a symbolic link: the link stays
+    directory = os.path.dirname(target)
+    if directory not in _SWEPT:
+        _SWEPT.add(directory)
+        remove_stale_temporaries(directory)
+    # Created and recorded with the stopping signals held back: a signal
+    # then finds the file recorded (a worker's handler removes it) or inside
+    # the try below (the unwinding removes it).
+    blocked = _block_signals()
     try:
-        handle, temporary = tempfile.mkstemp(
-            dir=os.path.dirname(target), prefix="." + os.path.basename(target) + ".", suffix=".tmp"
-        )
+        handle, temporary = tempfile.mkstemp(dir=directory, prefix=temporary_prefix(target), suffix=".tmp")
     except OSError as error:
+        _unblock_signals(blocked)
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    _LIVE.add(temporary)
     try:
+        _unblock_signals(blocked)
         with os.fdopen(handle, "wb") as stream:
             yield stream
             # No fsync: the rename makes a failed or interrupted run harmless;
@@ -67,6 +157,23 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
     except BaseException:
         _remove(temporary)
         raise
+    finally:
+        _LIVE.discard(temporary)
+
+
+def _block_signals() -> set[int] | None:
+    """Hold the stopping signals back (main thread, POSIX); returns the mask to restore."""
+    if not hasattr(signal, "pthread_sigmask"):
+        return None
+    try:
+        return signal.pthread_sigmask(signal.SIG_BLOCK, _BLOCKED)
+    except (OSError, ValueError):
+        return None
+
+
+def _unblock_signals(previous: set[int] | None) -> None:
+    if previous is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 @contextmanager
