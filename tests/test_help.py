@@ -21,6 +21,7 @@ from spline_cli.common.names import END_POLICIES as ACCEPTED_POLICIES
 from spline_cli.common.registry import CURVE_TYPES as ACCEPTED_TYPES
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
+ROOT = Path(__file__).resolve().parent.parent
 COMMANDS = [[], ["convert"], ["diff"], ["info"]]
 IDS = ["spline-cli", "convert", "diff", "info"]
 
@@ -58,6 +59,38 @@ def test_help_examples_are_a_pipeline_a_batch_and_a_golden_check(command):
     assert any("|" in line and "||" not in line for line in commands), "a pipeline"
     assert any("data/*.csv" in line for line in commands), "a batch"
     assert any(check in line for line in commands for check in ("golden/", "grep -q")), "a golden check"
+
+
+#: docs/reference.md section 5 and 6: what the program reads, and what it writes.
+READS = ("CSV", "JSON", "SVG", "GeoJSON")
+WRITES = ("CSV", "JSON", "SVG")
+
+
+def names_every_format(text: str, formats: tuple[str, ...]) -> bool:
+    return all(re.search(rf"\b{name}\b", text) for name in formats)
+
+
+def test_the_first_line_of_the_help_names_every_input_and_output_format():
+    lines = help_text([])
+    summary = lines[lines.index("") + 1 : lines.index("", lines.index("") + 1)]  # the paragraph after Usage
+    first = " ".join(line.strip() for line in summary)
+    reads, _, writes = first.partition("written as")
+    assert names_every_format(reads, READS), first
+    assert names_every_format(writes, WRITES), first
+
+
+def test_the_package_description_names_every_input_and_output_format():
+    import tomllib
+
+    description = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["description"]
+    reads, _, writes = description.partition(" into ")
+    assert names_every_format(reads, READS), description
+    assert names_every_format(writes, WRITES), description
+
+
+def test_the_readme_says_what_the_program_reads_in_its_first_paragraph():
+    first = (ROOT / "README.md").read_text().split("\n\n")[1]
+    assert names_every_format(first, READS), first
 
 
 @pytest.fixture()

@@ -8,7 +8,7 @@ import sys
 import click
 
 from spline_cli import __version__
-from spline_cli.cli.helptext import EXAMPLES
+from spline_cli.cli.helptext import EXAMPLES, SUMMARY
 from spline_cli.cli.params import (
     EXIT_DATA,
     StandardOutput,
@@ -21,15 +21,15 @@ from spline_cli.cli.params import (
 from spline_cli.common.errors import DataError
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"])
-@click.version_option(__version__, "-V", "--version", prog_name="spline-cli")
-def cli() -> None:
-    """Turn control points (CSV or JSON) into splines, written as sampled
-    CSV / JSON or as an SVG drawing.
+@click.group(context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"],
+             help=f"""{SUMMARY}
 
     Each command's --help explains its options and ends with examples.
     Shell completion: see the README (_SPLINE_CLI_COMPLETE=bash_source).
-    """
+    """)
+@click.version_option(__version__, "-V", "--version", prog_name="spline-cli")
+def cli() -> None:
+    pass
 
 
 def main() -> None:

@@ -1,5 +1,6 @@
-"""Worked examples that end each ``--help`` (issue 7): a pipeline, a batch and
-a golden check, as a user would type them.
+"""The one-line summary that opens ``spline-cli --help``, and the worked
+examples that end each ``--help`` (issue 7): a pipeline, a batch and a
+golden check, as a user would type them.
 
 Every line that is not a ``#`` comment is a shell command; tests/test_help.py
 runs each one from the installed console script in a folder holding pts.csv,
@@ -8,6 +9,21 @@ that stops working fails the tests.  ``\\b`` keeps click from rewrapping them.
 """
 
 from __future__ import annotations
+
+from spline_cli.common.names import INPUT_FORMATS, OUTPUT_FORMATS
+
+#: How the help spells the format names (others: in capitals).
+FORMAT_NAMES = {"csv": "CSV", "json": "JSON", "svg": "SVG", "geojson": "GeoJSON"}
+
+
+def _listed(formats: tuple[str, ...]) -> str:
+    names = [FORMAT_NAMES.get(name, name.upper()) for name in formats]
+    return ", ".join(names[:-1]) + " or " + names[-1] if len(names) > 1 else names[0]
+
+
+#: The first line of ``spline-cli --help``, from the formats the program reads and writes.
+SUMMARY = (f"Turn control points ({_listed(INPUT_FORMATS)}) into splines, written as {_listed(OUTPUT_FORMATS)}:"
+           " the sampled curve or a drawing.")
 
 SINE = "seq 0 9 | awk '{print $1, sin($1)}'"
 
