@@ -2,26 +2,34 @@
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
+## Two stamps in one venv: the package alone (what demo, golden and bench need),
+## then the test extras on top (test, fuzz, lint, gallery). Each is redone when
+## pyproject.toml changes; `make test` on a fresh clone makes both.
 STAMP := $(VENV)/.installed
+TEST_STAMP := $(VENV)/.installed-test
 
 .PHONY: demo test fuzz golden lint clean bench
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e .
 	touch $(STAMP)
 
-## demo: convert every case in samples/cases.txt into build/ (SVG and CSV)
+$(TEST_STAMP): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[test]'
+	touch $(TEST_STAMP)
+
+## demo: convert every case in samples/cases.txt into build/ (SVG and CSV); needs only the package
 demo: $(STAMP)
 	$(BIN)/python samples/run_cases.py build
 
 ## test: the whole test suite
-test: $(STAMP)
+test: $(TEST_STAMP)
 	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
 
 ## fuzz: the property tests of issue 4 with many random examples (SPLINE_FUZZ_EXAMPLES each, default 5000)
-fuzz: $(STAMP)
+fuzz: $(TEST_STAMP)
 	SPLINE_FUZZ=1 OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -s tests/test_properties.py
 
 ## golden: regenerate tests/golden/ on purpose; review `git diff tests/golden` before committing
@@ -38,18 +46,18 @@ bench: $(STAMP)
 	$(BENCH_VENV)/bin/pip install --quiet . scipy  # scipy: only the peer script uses it
 	$(BENCH_VENV)/bin/python bench/run.py --write-results
 
-lint: $(STAMP)
+lint: $(TEST_STAMP)
 	$(BIN)/ruff check spline_cli tests samples
 
 ## gallery: every curve type x end policy, the tensions, and two curvature combs, into docs/ (SVG and PNG)
 .PHONY: gallery
-gallery: $(STAMP)
+gallery: $(TEST_STAMP)
 	$(BIN)/python docs/make_gallery.py docs
 
 ## dist: build the sdist and the wheel into dist/ (python -m build) and check them (twine check)
 DEV_STAMP := $(VENV)/.installed-dev
 .PHONY: dist dist-test
-$(DEV_STAMP): $(STAMP)
+$(DEV_STAMP): $(TEST_STAMP)
 	$(BIN)/pip install --quiet -e '.[test,dev]'
 	touch $(DEV_STAMP)
 
