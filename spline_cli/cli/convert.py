@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
+from contextlib import closing
 from typing import TYPE_CHECKING
 
 import click
@@ -19,7 +20,7 @@ from spline_cli.cli.options import (
     sampling_options,
     svg_options,
 )
-from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
+from spline_cli.cli.params import EXIT_DATA, FieldList, exit_codes, say, warner
 from spline_cli.common.names import CHUNK_SEGMENTS, MAX_SAMPLES, OUTPUT_FORMATS
 from spline_cli.common.registry import TYPES
 
@@ -97,7 +98,6 @@ Options given on the command line win over a JSON curve's own options.
 @click.pass_context
 def convert(ctx: click.Context, inputs, settings, input_format, columns, output_format, output, out_dir, jobs,
             precision, svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:
-    catch_termination()
     explicit = explicit_settings(ctx)
     choice = column_choice(columns)
     inputs = list(inputs) or ["-"]
@@ -161,18 +161,18 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
 
 
 def _batch_targets(inputs: list[str], out_dir: str, fmt: str) -> list[tuple[str, str]]:
-    """(input, output) for every input: out_dir/<input's name>.<fmt>, never an input."""
+    """(input, output) for every input: out_dir/<input's stem>.<fmt> (spline_cli.pipeline.outputs), never an input."""
+    from spline_cli.pipeline.outputs import batch_targets
+
     if "-" in inputs:
         raise click.UsageError("--out-dir needs input files, not standard input")
-    targets: dict[str, str] = {}
-    for path in inputs:
-        name = os.path.splitext(os.path.basename(path))[0] + "." + fmt
-        target = os.path.join(out_dir, name)
-        if target in targets.values():
-            raise click.UsageError(f"two inputs would both be written to {target}")
+    try:
+        targets = batch_targets(inputs, out_dir, fmt)
+    except ValueError as error:
+        raise click.UsageError(str(error)) from None
+    for _path, target in targets:
         _check_not_an_input(target, inputs)
-        targets[path] = target
-    return list(targets.items())
+    return targets
 
 
 def _run_single(inputs: list[str], output: str | None, input_format: str | None, fmt: str, options: ConvertOptions,
@@ -196,12 +196,13 @@ def _run_batch(targets: list[tuple[str, str]], out_dir: str, input_format: str |
             os.makedirs(out_dir, exist_ok=True)
         except OSError as error:
             raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
-        for _path, error, messages in convert_batch(targets, input_format, fmt, options, jobs or available_cores(),
-                                                    progress):
-            for message in messages:
-                warn(message)
-            if error is not None:
-                say(f"spline-cli: error: {error}", progress)
-                failures += 1
+        batch = convert_batch(targets, input_format, fmt, options, jobs or available_cores(), progress)
+        with closing(batch):  # a signal stops the workers now, not when the generator is collected
+            for _path, error, messages in batch:
+                for message in messages:
+                    warn(message)
+                if error is not None:
+                    say(f"spline-cli: error: {error}", progress)
+                    failures += 1
     if failures:
         sys.exit(EXIT_DATA)
