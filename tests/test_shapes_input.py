@@ -109,10 +109,11 @@ def test_svg_path_closed_on_its_first_point_drops_the_repeat():
 
 
 def test_svg_path_with_several_subpaths_gives_one_curve_each():
-    curves = read_svg('<path id="p" d="M 0 0 L 1 0 Z m 5 5 l 1 0 M 9 9 H 10"/>')
+    curves = read_svg('<path id="p" d="M 0 0 L 1 0 L 1 1 Z m 5 5 l 1 0 M 9 9 H 10"/>')
     assert [curve.curve_id for curve in curves] == ["p.0", "p.1", "p.2"]
     # the relative m after Z starts from the closed subpath's first point (0, 0)
-    assert [curve.points.tolist() for curve in curves] == [[[0, 0], [1, 0]], [[5, 5], [6, 5]], [[9, 9], [10, 9]]]
+    assert [curve.points.tolist() for curve in curves] == [[[0, 0], [1, 0], [1, 1]], [[5, 5], [6, 5]],
+                                                            [[9, 9], [10, 9]]]
     assert [curve.options for curve in curves] == [{"ends": "closed"}, {}, {}]
 
 
@@ -127,15 +128,18 @@ def test_svg_move_to_alone_draws_nothing():
 
 
 @pytest.mark.parametrize("command", list("CcSsQqTtAa"))
-def test_svg_curved_path_commands_are_refused_naming_command_and_element(tmp_path, command):
-    arguments = {"C": "1 1 2 2 3 3", "S": "2 2 3 3", "Q": "1 1 2 2", "T": "2 2", "A": "1 1 0 0 1 2 2"}
+def test_svg_curved_path_segments_are_skipped_and_counted_in_one_warning(tmp_path, command):
+    # a curve has no control points: the straight runs on either side are read, the curve is counted
+    arguments = {"C": "1 2 2 1 3 3", "S": "2 2 3 3", "Q": "1 2 2 2", "T": "2 2", "A": "1 1 0 0 1 2 2"}
     drawing = tmp_path / "drawing.svg"
-    drawing.write_bytes(svg(f'<path id="p1" d="M 0 0 {command} {arguments[command.upper()]}"/>'))
-    result = run("convert", str(drawing), code=1)
-    assert result.stderr == (
-        f'spline-cli: error: {drawing}:1: <path id="p1">: curved command {command!r} is not supported;'
-        " convert curves to line segments (e.g. Inkscape: Extensions > Modify Path > Flatten Beziers)\n"
-    )
+    drawing.write_bytes(svg(f'<path id="p1" d="M -1 0 L 0 0 {command} {arguments[command.upper()]} L 5 5"/>'))
+    result = run("convert", str(drawing), "--type", "linear", "-n", "1")
+    assert result.stderr == (f"spline-cli: warning: {drawing}: skipped 1 curved path segment (no control points)\n")
+    end = {"C": (3, 3), "c": (3, 3), "S": (3, 3), "s": (3, 3), "Q": (2, 2), "q": (2, 2), "T": (2, 2), "t": (2, 2),
+           "A": (2, 2), "a": (2, 2)}[command]
+    rows = csv_rows(result.stdout)
+    assert rows == [["p1.0", "-1.0", "0.0"], ["p1.0", "0.0", "0.0"],
+                    ["p1.1", f"{float(end[0])}", f"{float(end[1])}"], ["p1.1", "5.0", "5.0"]]
 
 
 @pytest.mark.parametrize(
@@ -221,9 +225,12 @@ def test_svg_with_the_svg_1_1_doctype_is_read_without_fetching_it():
     assert curve.points.tolist() == [[0, 0], [1, 1]]
 
 
-def test_svg_without_any_curve_is_refused():
-    with pytest.raises(DataError, match=r"no <polyline>, <polygon> or <path> with points"):
-        read_svg('<circle cx="1" cy="1" r="1"/><rect width="1" height="1"/>')
+def test_svg_without_any_curve_is_refused_after_saying_what_it_skipped():
+    warnings = []
+    with pytest.raises(DataError, match=r"no <polyline>, <polygon>, <line>, <rect> or straight <path> segments"):
+        read_svg('<circle cx="1" cy="1" r="1"/><ellipse cx="1" cy="1" rx="1" ry="2"/><circle r="3"/>'
+                 '<path d="M 0 0 C 1 1 2 2 3 0"/>', warnings.append)
+    assert warnings == ["drawing.svg: skipped 2 circles, 1 ellipse, 1 curved path segment (no control points)"]
 
 
 def test_svg_root_that_is_not_svg_is_refused():
@@ -438,7 +445,7 @@ def test_geojson_points_are_skipped_with_a_warning():
         warnings.append,
     )
     assert len(curves) == 1
-    assert warnings == ["features[0].geometry: a Point is not a curve, skipped"]
+    assert warnings == ["map.geojson: features[0].geometry: a Point is not a curve, skipped"]
 
 
 def test_geojson_with_only_points_is_a_data_error():
@@ -453,7 +460,7 @@ def test_geojson_feature_without_geometry_is_skipped_with_a_warning():
         '{"type": "Feature", "properties": {}, "geometry": {"type": "LineString", "coordinates": [[2, 2], [3, 3]]}}]}',
         warnings.append,
     )
-    assert len(curves) == 1 and warnings == ["features[0]: no geometry, skipped"]
+    assert len(curves) == 1 and warnings == ["map.geojson: features[0]: no geometry, skipped"]
 
 
 def test_geojson_bad_coordinates_name_the_feature_and_position():

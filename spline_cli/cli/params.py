@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from spline_cli.common.errors import printable
 from spline_cli.common.fields import parse_fields
 from spline_cli.common.names import OVERLAYS
 
@@ -100,7 +101,7 @@ def warner(quiet: bool, progress: NoProgress | None = None) -> Callable[[str], N
 
     def warn(message: str) -> None:
         if not quiet:
-            say(f"spline-cli: warning: {message}", progress)
+            say(f"spline-cli: warning: {printable(message)}", progress)
 
     return warn
 
@@ -114,8 +115,8 @@ def say(text: str, progress: NoProgress | None = None) -> None:
 
 
 def fail(message: str, code: int) -> None:
-    """An error line on stderr, then exit with ``code``."""
-    click.echo(f"spline-cli: error: {message}", err=True)
+    """An error line on stderr (one line, whatever the message quotes), then exit with ``code``."""
+    click.echo(f"spline-cli: error: {printable(message)}", err=True)
     sys.exit(code)
 
 
@@ -142,7 +143,7 @@ def exit_codes(debug: bool) -> Iterator[None]:
 
             traceback.print_exc()
         click.echo(
-            f"spline-cli: internal error: {type(error).__name__}: {error}"
+            f"spline-cli: internal error: {type(error).__name__}: {printable(str(error))}"
             " (please report it; --debug shows the traceback)",
             err=True,
         )

@@ -1,10 +1,39 @@
-"""Errors the command maps to exit codes (docs/reference.md section 7)."""
+"""Errors the command maps to exit codes (docs/reference.md section 7), and
+the one function that makes text echoed from an input safe to print."""
 
 from __future__ import annotations
 
+import re
+
+#: Characters that must not reach a terminal or a log as they are: C0 and C1
+#: controls and DEL (a newline would start a second, forged message line, an
+#: escape sequence would drive the terminal), the Unicode line and paragraph
+#: separators, the bidirectional overrides that reorder what a reader sees
+#: (CVE-2021-42574, "Trojan Source"), and lone surrogates (file names that
+#: are not UTF-8 reach Python as those, and cannot be encoded for output).
+_UNSAFE = re.compile("[\x00-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028-\u202e\u2066-\u2069\ud800-\udfff]")
+_NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+
+
+def _escaped(match: re.Match) -> str:
+    character = match.group()
+    code = ord(character)
+    return _NAMED.get(character) or (f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}")
+
+
+def printable(text: str) -> str:
+    """``text`` with every unsafe character written as a visible escape
+    (``\\n``, ``\\x1b``, ``\\u202e``, ...), so that whatever an input or a
+    file name holds stays on one line and prints as it is spelled.  Text
+    already printable is returned unchanged (and escaping twice changes
+    nothing more)."""
+    return _UNSAFE.sub(_escaped, text)
+
 
 class DataError(Exception):
-    """Bad data: exit code 1.  Rendered as ``source:line:column: message``."""
+    """Bad data: exit code 1.  Rendered as ``source:line:column: message``,
+    made printable (no message can span two lines or carry control codes,
+    whatever input text or file name it quotes)."""
 
     def __init__(
         self,
@@ -30,5 +59,5 @@ class DataError(Exception):
     def __str__(self) -> str:
         where = [str(part) for part in (self.source, self.line, self.column) if part is not None]
         if where:
-            return ":".join(where) + ": " + self.message
-        return self.message
+            return printable(":".join(where) + ": " + self.message)
+        return printable(self.message)

@@ -53,6 +53,7 @@ def parse_bytes(
     messages, the format is ``fmt``, else told from ``path_for_format``'s
     extension or sniffed from the data."""
     fmt = fmt or detect_format(path_for_format, data)
+    warn = _naming(warn, name)
     try:
         if fmt == "json":
             curves = parse_json(data, warn)
@@ -78,6 +79,13 @@ def parse_json(data: bytes | str, warn: Warn = no_warning) -> list[ControlCurve]
 def _is_geojson(document: Any) -> bool:
     return (isinstance(document, dict) and "points" not in document and "curves" not in document
             and shapes.geojson_type(document) in shapes.GEOJSON_TYPES)
+
+
+def _naming(warn: Warn, name: str) -> Warn:
+    """``warn`` with each message naming the input first, as errors do."""
+    if warn is no_warning:
+        return warn
+    return lambda message: warn(f"{name}: {message}")
 
 
 def _marked(curves: list[ControlCurve], name: str) -> list[ControlCurve]:

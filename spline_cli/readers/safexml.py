@@ -1,16 +1,53 @@
 """The one XML parser of the package: defusedxml, for convert's SVG input
 and diff's SVG output alike.
 
-Entity declarations (the billion laughs, external entities) and external
-references are refused, nothing is fetched; a DOCTYPE without an internal
-subset (SVG 1.1's own) is fine.  Every problem is a one-line DataError.
+External references are refused and nothing is fetched; a DOCTYPE without
+an internal subset (SVG 1.1's own) is fine.  Entity declarations are
+refused (the billion laughs, external entities), except the one kind
+Adobe Illustrator writes when it keeps its editing data: an internal
+subset made only of general entities whose values are plain text (no
+reference to another entity, no markup), such as
+``<!ENTITY ns_ai "http://ns.adobe.com/AdobeIllustrator/10.0/">``.  Those
+cannot nest, and the document is refused if expanding them all would more
+than double it (at least 1 MiB of room).  Every problem is a one-line
+DataError.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from spline_cli.common.errors import DataError
+
+_QUOTED = rb"(?:\"[^\"]*\"|'[^']*')"
+#: A DOCTYPE with an internal subset: its name, external id, and the subset.
+_DOCTYPE = re.compile(rb"<!DOCTYPE\s+[^\s\[>]+(?:\s+(?:SYSTEM\s+" + _QUOTED + rb"|PUBLIC\s+" + _QUOTED + rb"\s+"
+                      + _QUOTED + rb"))?\s*\[(.*?)\]\s*>", re.DOTALL)
+#: A plain-text general entity: a name and a literal value without &, % or <.
+_PLAIN_ENTITY = rb"<!ENTITY\s+([A-Za-z_:][-\w.:]*)\s+(\"[^\"&%<]*\"|'[^'&%<]*')\s*>"
+_PLAIN_SUBSET = re.compile(rb"(?:\s++|<!--(?:[^-]|-(?!-))*+-->|" + _PLAIN_ENTITY + rb")*+")
+_ENTITY = re.compile(_PLAIN_ENTITY)
+#: Where the root element starts (the DOCTYPE must come before it).
+_FIRST_ELEMENT = re.compile(rb"<[A-Za-z_:]")
+#: Expanded entities may add this much to a document, or its own size if larger.
+ENTITY_ROOM = 1 << 20
+
+
+def plain_entities(data: bytes) -> bool:
+    """Whether the document's only entity declarations are plain-text ones
+    whose expansion stays within bounds (then the parser may expand them)."""
+    first = _FIRST_ELEMENT.search(data)
+    prolog = data[:first.start()] if first else data
+    doctype = _DOCTYPE.search(prolog)
+    if doctype is None or _PLAIN_SUBSET.fullmatch(doctype.group(1)) is None:
+        return False
+    values = {name: len(value) - 2 for name, value in _ENTITY.findall(doctype.group(1))}
+    if not values:
+        return False
+    body = data[doctype.end():]
+    growth = sum(body.count(b"&" + name + b";") * length for name, length in values.items())
+    return growth <= max(len(data), ENTITY_ROOM)
 
 
 def parse_xml(data: bytes | str, kind: str = "XML") -> tuple[Any, dict[Any, int]]:
@@ -30,7 +67,8 @@ def parse_xml(data: bytes | str, kind: str = "XML") -> tuple[Any, dict[Any, int]
             lines[element] = parser.parser.CurrentLineNumber
             return element
 
-    parser = DefusedXMLParser(target=LineRecorder(), forbid_dtd=False, forbid_entities=True,
+    raw = data if isinstance(data, bytes) else data.encode("utf-8", "surrogatepass")
+    parser = DefusedXMLParser(target=LineRecorder(), forbid_dtd=False, forbid_entities=not plain_entities(raw),
                               forbid_external=True)
     try:
         parser.feed(data)
@@ -38,7 +76,8 @@ def parse_xml(data: bytes | str, kind: str = "XML") -> tuple[Any, dict[Any, int]
     except defusedxml.EntitiesForbidden as error:
         raise DataError(
             f"XML entity declarations are not allowed (<!ENTITY {error.name} ...>): they can expand"
-            " to gigabytes or read other files; remove them from the DOCTYPE"
+            " to gigabytes or read other files (only plain-text ones, as Adobe Illustrator writes, are read);"
+            " remove them from the DOCTYPE"
         ) from None
     except defusedxml.DTDForbidden:  # pragma: no cover - DTDs are allowed
         raise DataError("XML document type declarations are not allowed") from None
