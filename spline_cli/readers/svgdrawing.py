@@ -75,8 +75,9 @@ SWITCH_CHOICES = {*SHAPES, *NO_CONTROL_POINTS, *GROUPS, "switch", "svg", "use", 
 OVERLAY_CLASSES = {"background", "control-polygon", "control-points", "joints", "tangents", "curvature"}
 #: Languages a <switch> child's systemLanguage is matched against (as resvg's default).
 LANGUAGES = ("en",)
-#: Work units (elements visited plus points read) a document may cost per byte, beyond a base:
-#: <use> inside <use> multiplies a small file into an enormous drawing, like an XML entity bomb.
+#: Work (elements drawn plus points read) a document may cost per byte, beyond a base: <use> inside
+#: <use> multiplies a small file into an enormous drawing, like an XML entity bomb.  Without <use> a
+#: document costs less than 2 per byte.
 WORK_PER_BYTE = 8
 WORK_BASE = 2_000_000
 
@@ -124,7 +125,7 @@ class Viewport:
         return math.sqrt((self.width * self.width + self.height * self.height) / 2)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class _Visit:
     """An element to draw: the map from its parent's coordinates to the
     outermost user space, the viewport around it, the ids of the <use>
@@ -169,7 +170,9 @@ class Drawing:
     parent, label and line, the first element of each id, the outermost
     viewport, and the <use> elements in a reference cycle."""
 
-    def __init__(self, root: Any, lines: dict[Any, int], size: int = 0) -> None:
+    def __init__(self, root: Any, lines: dict[Any, int], size: int | None = None) -> None:
+        """``size``: the document's length in bytes, which bounds what its
+        <use> elements may draw (None: not checked)."""
         if _local_name(root.tag) != "svg":
             raise DataError(f"not an SVG document: the root element is <{root.tag}>, not <svg>")
         self.root, self.lines = root, lines
@@ -191,25 +194,27 @@ class Drawing:
                 uses.append(element)
             for child in element:
                 self.parents[child] = element
-        self.budget = WORK_BASE + WORK_PER_BYTE * size
         self.cyclic = _cyclic_uses(uses, self.parents, self.reference)
+        if uses and size is not None:
+            budget = WORK_BASE + WORK_PER_BYTE * size
+            if _expanded_cost(root, self.reference, self.cyclic, budget + 1) > budget:
+                raise DataError("the <use> elements of this drawing repeat its content into more elements and"
+                                f" points than {WORK_PER_BYTE} per byte of the file (<use> of <use> of ..., like an"
+                                " XML entity bomb): refusing it")
         self.viewport, self.affine = self._outermost()
 
     def label(self, element: Any) -> _Label:
         return _Label(element, _local_name(element.tag) or "?", self.numbers.get(element), self.lines.get(element))
+
+    def failing(self, element: Any):
+        """A Fail for messages about ``element`` (its label is made only if one is needed)."""
+        return lambda message: self.label(element).error(message)
 
     def reference(self, use: Any) -> Any:
         """The element a <use> refers to in this document, else None."""
         href = use.get("href") or use.get(XLINK_HREF) or ""
         href = href.strip()
         return self.ids.get(href[1:]) if href.startswith("#") else None
-
-    def spend(self, units: int) -> None:
-        self.budget -= units
-        if self.budget < 0:
-            raise DataError("the <use> elements of this drawing repeat its content into more elements and points"
-                            f" than {WORK_PER_BYTE} per byte of the file (<use> of <use> of ..., like an XML entity"
-                            " bomb): refusing it")
 
     # ------------------------------------------------------------ coordinate systems
 
@@ -255,13 +260,14 @@ class Drawing:
         """The coordinate system an element draws its content in: its own
         transform and, for a nested <svg>, its viewport; None when a browser
         draws nothing inside (a zero-sized viewport)."""
-        element, where = visit.element, self.label(visit.element)
+        element = visit.element
         affine = visit.affine
         text = element.get("transform")
         if text is not None and text.strip():
-            affine = compose(affine, parse_transform(text, where.error))
+            affine = compose(affine, parse_transform(text, self.failing(element)))
         if name != "svg":
             return affine, visit.viewport
+        where = self.label(element)
         x = parse_length(element.get("x"), where.error, "x", visit.viewport.reference("x"))
         y = parse_length(element.get("y"), where.error, "y", visit.viewport.reference("y"))
         affine = compose(affine, translation(x, y))
@@ -389,10 +395,38 @@ def _cyclic_uses(uses: list[Any], parents: dict[Any, Any], reference) -> set[Any
     return cyclic
 
 
+def _expanded_cost(root: Any, reference, cyclic: set[Any], cap: int) -> int:
+    """An upper bound of the elements and points drawing the document takes,
+    every <use> counted as a copy of what it refers to (at most ``cap``):
+    each element costs 5 plus half its points or path data's characters (a
+    point takes at least two), plus its children and its reference.  Walked
+    with an explicit stack over the reference graph, which has no cycle once
+    the uses in cycles are left out; each element is costed once."""
+    cost: dict[Any, int] = {}
+    stack: list[tuple[Any, bool]] = [(root, False)]
+    while stack:
+        node, ready = stack.pop()
+        if node in cost:
+            continue
+        target = reference(node) if _local_name(node.tag) == "use" and node not in cyclic else None
+        if not ready:
+            stack.append((node, True))
+            stack.extend((child, False) for child in node if child not in cost)
+            if target is not None and target not in cost:
+                stack.append((target, False))
+            continue
+        data = node.get("d") or node.get("points") or ""
+        total = 5 + len(data) // 2 + sum(cost[child] for child in node) + (cost[target] if target is not None else 0)
+        cost[node] = min(total, cap)
+    return cost[root]
+
+
 def _hidden(element: Any) -> bool:
     """display: none, from the style attribute (which wins) or the presentation attribute."""
     display = element.get("display")
     style = element.get("style")
+    if display is None and style is None:
+        return False
     if style and "display" in style:
         for declaration in style.split(";"):
             name, _, value = declaration.partition(":")
@@ -463,14 +497,14 @@ def _drawn(drawing: Drawing, tally: _Tally, warn: Warn) -> Iterator[tuple[_Visit
         visit = stack.pop()
         element = visit.element
         name = _local_name(element.tag)
-        drawing.spend(1)
         if name is None or not (name in SHAPES or name in NO_CONTROL_POINTS or name in GROUPS
                                 or name in ("switch", "svg", "use")):
             continue
         if _hidden(element):
             tally.hidden += 1
             continue
-        if OVERLAY_CLASSES & set((element.get("class") or "").split()):
+        classes = element.get("class")
+        if classes is not None and not OVERLAY_CLASSES.isdisjoint(classes.split()):
             continue
         if name in NO_CONTROL_POINTS:
             tally.skipped[name] += 1
@@ -570,7 +604,6 @@ def _shape_curves(drawing: Drawing, visit: _Visit, name: str, tally: _Tally, war
             warn(f"{where.text}: a zero or negative width or height: a browser draws nothing, skipped")
             return []
         pieces, had_points = [(rectangle, True)], True
-    drawing.spend(sum(len(points) for points, _ in pieces))
     read = [outline for outline in (closed_outline(points, closed) for points, closed in pieces) if outline]
     if not read:
         if not had_points:
