@@ -409,7 +409,7 @@ def test_use_of_use_of_use_multiplying_the_drawing_is_refused():
     levels = ['<line id="l0" x2="1"/>'] + [
         f'<g id="l{level}">' + "".join(f'<use href="#l{level - 1}"/>' for _ in range(10)) + "</g>"
         for level in range(1, 11)]
-    with pytest.raises(DataError, match="repeat its content into more elements and points than 8 per byte"):
+    with pytest.raises(DataError, match="would repeat its content into more than 2,000,000 elements and points plus 8"):
         read("<defs>" + "".join(levels) + '</defs><use href="#l10"/>')
 
 

@@ -3,10 +3,11 @@ segments, and the rule that closes an outline (SVG polygons and closed
 subpaths, GeoJSON rings alike).
 
 Numbers follow the SVG 1.1 path grammar: "1.5.5" is 1.5 then .5, "1-2" is
-1 then -2, commas and whitespace separate.  A list is checked and converted
-in one pass of the regular-expression engine and one conversion per number
-(no Python loop per number); a path is read one command at a time, each
-command's run of numbers at once.
+1 then -2, commas and whitespace separate.  A list is cut at its separators
+in one call and each number read by float() (correctly rounded); only the
+grammar's compact forms, and text to be reported, go through the
+regular-expression tokenizer.  A path is read one command at a time, its
+relative coordinates added up in order in Python floats.
 
 A path's curved segments (C S Q T A) have no control points: they are
 counted and skipped, and they break the subpath, so that the straight runs
@@ -48,8 +49,6 @@ _COMMAND_SPLIT = re.compile(r"([A-DF-Za-df-z])")
 _FLAG = r"[\s,]*+([01])"
 _ARGUMENT = _SEPARATOR + "(" + NUMBER + ")"
 _ARC = re.compile(_ARGUMENT * 3 + _FLAG * 2 + _ARGUMENT * 2)
-STRAIGHT_COMMANDS = "MmLlHhVvZz"
-CURVED_COMMANDS = "CcSsQqTtAa"
 #: How many numbers one segment of each command takes.
 ARITY = {"M": 2, "L": 2, "H": 1, "V": 1, "Z": 0, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7}
 

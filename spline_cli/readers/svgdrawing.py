@@ -32,7 +32,6 @@ corners (their arcs have no control points), counted in the same warning.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -116,13 +115,8 @@ class Viewport:
     height: float | None
 
     def reference(self, axis: str) -> float | None:
-        if axis == "x":
-            return self.width
-        if axis == "y":
-            return self.height
-        if self.width is None or self.height is None:
-            return None
-        return math.sqrt((self.width * self.width + self.height * self.height) / 2)
+        """What a percentage along ``axis`` ("x" or "y") is a percentage of."""
+        return self.width if axis == "x" else self.height
 
 
 @dataclass(slots=True)
@@ -198,9 +192,9 @@ class Drawing:
         if uses and size is not None:
             budget = WORK_BASE + WORK_PER_BYTE * size
             if _expanded_cost(root, self.reference, self.cyclic, budget + 1) > budget:
-                raise DataError("the <use> elements of this drawing repeat its content into more elements and"
-                                f" points than {WORK_PER_BYTE} per byte of the file (<use> of <use> of ..., like an"
-                                " XML entity bomb): refusing it")
+                raise DataError(f"the <use> elements of this drawing would repeat its content into more than"
+                                f" {WORK_BASE:,} elements and points plus {WORK_PER_BYTE} per byte of the file (<use>"
+                                " of <use> of ..., like an XML entity bomb): refusing it")
         self.viewport, self.affine = self._outermost()
 
     def label(self, element: Any) -> _Label:
