@@ -258,7 +258,9 @@ def test_an_svg_with_an_entity_declaration_is_refused_as_convert_refuses_it(tmp_
     good = converted(tmp_path, "good", POINTS, "svg")
     text = good.read_text()
     root = text.index("<svg")
-    bad = write(tmp_path / "bad.svg", text[:root] + '<!DOCTYPE svg [<!ENTITY x "1">]>\n' + text[root:])
+    # an entity that reads a file (plain-text ones, as Illustrator writes, are read by both)
+    bad = write(tmp_path / "bad.svg", text[:root] + '<!DOCTYPE svg [<!ENTITY x SYSTEM "file:///etc/hostname">]>\n'
+                + text[root:])
     refusal = "XML entity declarations are not allowed (<!ENTITY x ...>)"
     convert = run("convert", str(bad), code=1)
     assert f"{bad}: {refusal}" in convert.stderr
