@@ -92,6 +92,21 @@ def test_rect_without_area_draws_nothing_and_is_skipped_with_a_warning(size):
                         " skipped"]
 
 
+def test_coordinates_that_add_up_beyond_double_precision_name_the_element():
+    with pytest.raises(DataError, match=r"<rect id=\"r\">: its coordinates add up beyond the range of double"):
+        read('<rect id="r" x="1e308" width="1e308" height="1"/>')
+    with pytest.raises(DataError, match=r"<path> number 1: its coordinates add up beyond"):
+        read('<path d="M 1e308 0 l 1e308 0"/>')
+
+
+def test_numbers_are_ascii_digits_only():
+    # float() would read the Arabic-Indic digit three as 3: the SVG grammar's digits are 0-9
+    with pytest.raises(DataError, match="points: not a number at character 5"):
+        read('<polyline points="1 2 \u0663 4"/>')
+    with pytest.raises(DataError, match="d: unexpected"):
+        read('<path d="M 0 0 L \u0663 4"/>')
+
+
 def test_length_in_a_font_unit_is_a_data_error():
     with pytest.raises(DataError, match=r"<line> number 1: x2: unit 'em' is not supported"):
         read('<line x2="2em"/>')
@@ -365,9 +380,18 @@ def test_content_of_defs_and_symbol_is_drawn_only_through_use():
 
 
 def test_curves_drawn_through_use_are_named_after_it():
-    curves = read('<defs><g id="g"><line id="a" x2="1"/><line x2="2"/></g><line id="b" x2="3"/></defs>'
-                  '<use id="u" href="#g"/><use id="v" href="#b"/><use href="#b"/>')
-    assert [curve.curve_id for curve in curves] == ["u/a", "u", "v", "b"]
+    curves = read('<defs><g id="g"><line id="a" x2="1"/><line x2="2"/></g><line id="b" x2="3"/>'
+                  '<use id="w" href="#b"/></defs>'
+                  '<use id="u" href="#g"/><use id="v" href="#b"/><use href="#b"/><use id="x" href="#w"/>')
+    # a use of a use stands for it: x, not x/w
+    assert [curve.curve_id for curve in curves] == ["u/a", "u", "v", "b", "x"]
+
+
+def test_a_long_chain_of_uses_is_drawn_once_in_linear_time():
+    # each use refers to the one before and moves it by 1: 3,000 levels, one line drawn 3,000 to the right
+    chain = "".join(f'<use id="u{level}" href="#u{level - 1}" x="1"/>' for level in range(1, 3001))
+    (curve,) = read(f'<defs><line id="u0" x2="1"/>{chain}</defs><use id="top" href="#u3000"/>')
+    assert curve.points.tolist() == [[3000, 0], [3001, 0]] and curve.curve_id == "top"
 
 
 @pytest.mark.parametrize("body, skipped", [
@@ -423,6 +447,13 @@ def test_display_none_hides_an_element_and_its_content_and_is_said():
                   warnings=warnings)
     assert [curve.points.tolist() for curve in curves] == [[[0, 0], [4, 0]]]
     assert warnings == ["drawing.svg: skipped 3 elements hidden by display: none"]
+
+
+def test_a_hidden_outermost_svg_draws_nothing():
+    warnings: list[str] = []
+    with pytest.raises(DataError, match="no <polyline>"):
+        read('<line x2="1"/>', 'display="none"', warnings=warnings)
+    assert warnings == ["drawing.svg: skipped 1 element hidden by display: none"]
 
 
 def test_switch_draws_its_first_child_that_passes_its_conditions():

@@ -32,12 +32,13 @@ from spline_cli.common.errors import DataError
 #: Makes the DataError of a message about the attribute being read.
 Fail = Callable[[str], DataError]
 
-#: An SVG number (SVG 1.1 path grammar).  Atomic: a number is never split
-#: into two shorter ones to make a list match, so checking a list cannot
-#: backtrack.
-NUMBER = r"(?>[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)"
+#: An SVG number (SVG 1.1 path grammar): ASCII digits only (Python's \d
+#: would take "٣" for 3).  Atomic: a number is never split into two
+#: shorter ones to make a list match, so checking a list cannot backtrack.
+NUMBER = r"(?>[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?)"
 _NUMBER = re.compile(NUMBER)
-_SEPARATOR = r"[\s,]*+"
+#: Separators: commas and XML whitespace.
+_SEPARATOR = r"[\x20\t\n\r,]*+"
 #: A character that is neither a digit, a sign, a point, an exponent nor a separator.
 _NOT_NUMERIC = re.compile(r"[^0-9eE+\-.,\x20\t\n\r]")
 _NUMBER_LIST = re.compile(r"(?:" + _SEPARATOR + NUMBER + r")*+" + _SEPARATOR)
@@ -46,7 +47,7 @@ _BLANK = re.compile(_SEPARATOR)
 #: Path data cut at its command letters ('e' and 'E' belong to numbers).
 _COMMAND_SPLIT = re.compile(r"([A-DF-Za-df-z])")
 #: One arc's arguments: the two flags are single digits and need no separator ("a1 1 0 0110 10").
-_FLAG = r"[\s,]*+([01])"
+_FLAG = _SEPARATOR + "([01])"
 _ARGUMENT = _SEPARATOR + "(" + NUMBER + ")"
 _ARC = re.compile(_ARGUMENT * 3 + _FLAG * 2 + _ARGUMENT * 2)
 #: How many numbers one segment of each command takes.

@@ -67,6 +67,8 @@ SHAPES = ("polyline", "polygon", "path", "line", "rect")
 NO_CONTROL_POINTS = ("circle", "ellipse")
 #: Elements whose drawn children are read in place.
 GROUPS = ("g", "a")
+#: Elements whose children are drawn where they stand or through a <use>.
+DRAWN_CHILDREN = {*GROUPS, "switch", "svg", "symbol"}
 #: Elements a <switch> may choose (a comment or an unknown element is passed over).
 SWITCH_CHOICES = {*SHAPES, *NO_CONTROL_POINTS, *GROUPS, "switch", "svg", "use", "text", "image", "foreignObject"}
 #: spline-cli's own SVG overlays (background, control polygon, points, joints, tangents, curvature comb):
@@ -119,17 +121,22 @@ class Viewport:
         return self.width if axis == "x" else self.height
 
 
+#: The <use> elements an element is drawn through, innermost first, as a linked
+#: list (name, outer): copying a tuple per level would cost the square of the depth.
+_Via = tuple[str, "_Via | None"]
+
+
 @dataclass(slots=True)
 class _Visit:
     """An element to draw: the map from its parent's coordinates to the
-    outermost user space, the viewport around it, the ids of the <use>
-    elements it is drawn through (outermost first), whether it is the
-    innermost use's own target, and a use's width and height for a used <svg>."""
+    outermost user space, the viewport around it, the named <use> elements
+    it is drawn through, whether it is a use's own reference, and a use's
+    width and height for a used <svg>."""
 
     element: Any
     affine: Affine
     viewport: Viewport
-    uses: tuple[str | None, ...] = ()
+    via: _Via | None = None
     used_directly: bool = False
     size: tuple[float | None, float | None] = (None, None)
 
@@ -393,24 +400,30 @@ def _expanded_cost(root: Any, reference, cyclic: set[Any], cap: int) -> int:
     """An upper bound of the elements and points drawing the document takes,
     every <use> counted as a copy of what it refers to (at most ``cap``):
     each element costs 5 plus half its points or path data's characters (a
-    point takes at least two), plus its children and its reference.  Walked
-    with an explicit stack over the reference graph, which has no cycle once
-    the uses in cycles are left out; each element is costed once."""
+    point takes at least two), plus its children if they can be drawn where
+    they stand or through a use (containers, viewports, symbols; not defs),
+    plus its reference.  Walked with an explicit stack over the reference
+    graph, which has no cycle once the uses in cycles are left out; each
+    element is costed once."""
     cost: dict[Any, int] = {}
     stack: list[tuple[Any, bool]] = [(root, False)]
     while stack:
         node, ready = stack.pop()
         if node in cost:
             continue
-        target = reference(node) if _local_name(node.tag) == "use" and node not in cyclic else None
+        name = _local_name(node.tag)
+        target = reference(node) if name == "use" and node not in cyclic else None
+        children = list(node) if name in DRAWN_CHILDREN else []
         if not ready:
             stack.append((node, True))
-            stack.extend((child, False) for child in node if child not in cost)
+            stack.extend((child, False) for child in children if child not in cost)
             if target is not None and target not in cost:
                 stack.append((target, False))
             continue
         data = node.get("d") or node.get("points") or ""
-        total = 5 + len(data) // 2 + sum(cost[child] for child in node) + (cost[target] if target is not None else 0)
+        total = 5 + len(data) // 2 + sum(cost[child] for child in children)
+        if target is not None:
+            total += cost[target]
         cost[node] = min(total, cap)
     return cost[root]
 
@@ -485,6 +498,9 @@ def element_transform(root: Any, element: Any) -> np.ndarray:
 def _drawn(drawing: Drawing, tally: _Tally, warn: Warn) -> Iterator[tuple[_Visit, str]]:
     """(visit, name) of every shape drawn, in drawing order: the document
     walked with an explicit stack (no recursion over its depth)."""
+    if _hidden(drawing.root):
+        tally.hidden += 1
+        return
     stack = [_Visit(child, drawing.affine, drawing.viewport) for child in reversed(drawing.root)]
     warned: set[Any] = set()
     while stack:
@@ -511,7 +527,7 @@ def _drawn(drawing: Drawing, tally: _Tally, warn: Warn) -> Iterator[tuple[_Visit
                      " skipped")
             continue
         affine, viewport = established
-        inside = _Visit(element, affine, viewport, visit.uses, visit.used_directly)
+        inside = _Visit(element, affine, viewport, visit.via, visit.used_directly)
         if name in SHAPES:
             yield inside, name
         elif name == "use":
@@ -519,7 +535,7 @@ def _drawn(drawing: Drawing, tally: _Tally, warn: Warn) -> Iterator[tuple[_Visit
         else:
             children = list(element) if name != "switch" else [choice for choice in [_switch_choice(element)]
                                                                  if choice is not None]
-            stack.extend(_Visit(child, affine, viewport, visit.uses) for child in reversed(children))
+            stack.extend(_Visit(child, affine, viewport, visit.via) for child in reversed(children))
 
 
 def _used(drawing: Drawing, visit: _Visit, warn: Warn, warned: set[Any]) -> list[_Visit]:
@@ -547,7 +563,8 @@ def _used(drawing: Drawing, visit: _Visit, warn: Warn, warned: set[Any]) -> list
     x = parse_length(use.get("x"), where.error, "x", visit.viewport.reference("x"))
     y = parse_length(use.get("y"), where.error, "y", visit.viewport.reference("y"))
     affine = compose(visit.affine, translation(x, y))
-    uses = (*visit.uses, use.get("id") or None)
+    # a use of a use stands for it: only the outer one names the curves
+    via = visit.via if visit.used_directly or not use.get("id") else (use.get("id"), visit.via)
     name = _local_name(target.tag)
     width = _optional_length(use.get("width"), where, "width", visit.viewport.reference("x"))
     height = _optional_length(use.get("height"), where, "height", visit.viewport.reference("y"))
@@ -561,9 +578,9 @@ def _used(drawing: Drawing, visit: _Visit, warn: Warn, warned: set[Any]) -> list
         if established is None:
             return []
         inner, viewport = established
-        return [_Visit(child, inner, viewport, uses) for child in reversed(target)]
+        return [_Visit(child, inner, viewport, via) for child in reversed(target)]
     size = (width, height) if name == "svg" else (None, None)
-    return [_Visit(target, affine, visit.viewport, uses, True, size)]
+    return [_Visit(target, affine, visit.viewport, via, True, size)]
 
 
 def _optional_length(text: str | None, where: _Label, attribute: str, reference: float | None) -> float | None:
@@ -598,6 +615,8 @@ def _shape_curves(drawing: Drawing, visit: _Visit, name: str, tally: _Tally, war
             warn(f"{where.text}: a zero or negative width or height: a browser draws nothing, skipped")
             return []
         pieces, had_points = [(rectangle, True)], True
+    if not all(np.isfinite(points).all() for points, _ in pieces):
+        raise where.error("its coordinates add up beyond the range of double precision numbers")
     read = [outline for outline in (closed_outline(points, closed) for points, closed in pieces) if outline]
     if not read:
         if not had_points:
@@ -620,11 +639,16 @@ def _shape_curves(drawing: Drawing, visit: _Visit, name: str, tally: _Tally, war
 
 def _curve_name(element: Any, visit: _Visit) -> str | None:
     """The element's id (else its <title>), after the ids of the <use>
-    elements it is drawn through: ``u`` for a use of the shape itself,
-    ``u/p`` for shape p inside a used group or symbol."""
+    elements it is drawn through: ``u`` for a use of the shape itself (or
+    of a use of it), ``u/p`` for shape p inside a used group or symbol."""
+    names = []
+    link = visit.via
+    while link is not None:
+        names.append(link[0])
+        link = link[1]
+    names.reverse()
     own = element.get("id") or _title(element)
-    names = [name for name in visit.uses if name]
-    if own and not (visit.used_directly and visit.uses and visit.uses[-1]):
+    if own and not (visit.used_directly and visit.via is not None):
         names.append(own)
     return "/".join(names) or None
 

@@ -28,15 +28,15 @@ from spline_cli.readers.outlines import NUMBER, Fail, number_list
 Affine = tuple[float, float, float, float, float, float]
 IDENTITY: Affine = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 
-_TRANSFORM = re.compile(r"[\s,]*([A-Za-z]+)\s*\(([^)]*)\)")
-_TRAILING = re.compile(r"[\s,]*")
+_TRANSFORM = re.compile(r"[\x20\t\n\r,]*([A-Za-z]+)[\x20\t\n\r]*\(([^)]*)\)")
+_TRAILING = re.compile(r"[\x20\t\n\r,]*")
 #: How many numbers each transform function takes.
 TRANSFORM_ARITY = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3),
                    "skewX": (1,), "skewY": (1,)}
 #: CSS absolute units in user units (px), CSS Values 3, 6.2.
 UNITS = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96.0 / 2.54, "mm": 96.0 / 25.4, "q": 96.0 / 101.6,
          "pt": 96.0 / 72.0, "pc": 16.0}
-_LENGTH = re.compile(r"\s*(" + NUMBER + r")\s*([A-Za-z]*|%)\s*")
+_LENGTH = re.compile(r"[\x20\t\n\r]*(" + NUMBER + r")[\x20\t\n\r]*([A-Za-z]*|%)[\x20\t\n\r]*")
 ALIGNMENTS = {"none", *(f"x{x}Y{y}" for x in ("Min", "Mid", "Max") for y in ("Min", "Mid", "Max"))}
 
 
