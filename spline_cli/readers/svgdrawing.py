@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -94,15 +95,24 @@ def _local_name(tag: Any) -> str | None:
 
 class _Label:
     """An element to name in messages: ``<path id="p1">`` or ``<path> number 3``
-    (its position among the document's elements of that name)."""
+    (its position among the document's elements of that name).  Made for
+    every element read, so its text is only worked out when a message
+    needs it."""
 
-    def __init__(self, element: Any, name: str, number: int | None, line: int | None) -> None:
-        self.line = line
-        element_id = element.get("id")
+    __slots__ = ("drawing", "element", "line")
+
+    def __init__(self, drawing: Drawing, element: Any) -> None:
+        self.drawing, self.element = drawing, element
+        self.line = drawing.lines.get(element)
+
+    @property
+    def text(self) -> str:
+        name = _local_name(self.element.tag) or "?"
+        element_id = self.element.get("id")
         if element_id:
-            self.text = f'<{name} id="{element_id}">'
-        else:
-            self.text = f"<{name}>" if number is None else f"<{name}> number {number}"
+            return f'<{name} id="{element_id}">'
+        number = self.drawing.numbers.get(self.element)
+        return f"<{name}>" if number is None else f"<{name}> number {number}"
 
     def error(self, message: str) -> DataError:
         return DataError(f"{self.text}: {message}", line=self.line)
@@ -177,25 +187,9 @@ class Drawing:
         if _local_name(root.tag) != "svg":
             raise DataError(f"not an SVG document: the root element is <{root.tag}>, not <svg>")
         self.root, self.lines = root, lines
-        self.parents: dict[Any, Any] = {}
-        self.numbers: dict[Any, int] = {}
-        self.ids: dict[str, Any] = {}
-        counts: dict[str, int] = {}
-        uses = []
-        for element in root.iter():  # the C iterator: no recursion over the depth
-            name = _local_name(element.tag)
-            if name is None:
-                continue
-            counts[name] = counts.get(name, 0) + 1
-            self.numbers[element] = counts[name]
-            element_id = element.get("id")
-            if element_id and element_id not in self.ids:
-                self.ids[element_id] = element
-            if name == "use":
-                uses.append(element)
-            for child in element:
-                self.parents[child] = element
-        self.cyclic = _cyclic_uses(uses, self.parents, self.reference)
+        # the C iterator, filtered in C: no recursion over the depth, no Python loop without a <use>
+        uses = [*root.iter(SVG_NAMESPACE + "use"), *root.iter("use")]
+        self.cyclic = _cyclic_uses(uses, self.parents, self.reference) if uses else set()
         if uses and size is not None:
             budget = WORK_BASE + WORK_PER_BYTE * size
             if _expanded_cost(root, self.reference, self.cyclic, budget + 1) > budget:
@@ -204,12 +198,35 @@ class Drawing:
                                 " of <use> of ..., like an XML entity bomb): refusing it")
         self.viewport, self.affine = self._outermost()
 
-    def label(self, element: Any) -> _Label:
-        return _Label(element, _local_name(element.tag) or "?", self.numbers.get(element), self.lines.get(element))
+    @cached_property
+    def parents(self) -> dict[Any, Any]:
+        """Every element's parent."""
+        return {child: element for element in self.root.iter() for child in element}
 
-    def failing(self, element: Any):
-        """A Fail for messages about ``element`` (its label is made only if one is needed)."""
-        return lambda message: self.label(element).error(message)
+    @cached_property
+    def numbers(self) -> dict[Any, int]:
+        """Every SVG element's position among the document's elements of its name, from 1."""
+        counts: dict[str, int] = {}
+        numbers = {}
+        for element in self.root.iter():
+            name = _local_name(element.tag)
+            if name is not None:
+                counts[name] = numbers[element] = counts.get(name, 0) + 1
+        return numbers
+
+    @cached_property
+    def ids(self) -> dict[str, Any]:
+        """The first element of each id, in document order."""
+        ids: dict[str, Any] = {}
+        for element in self.root.iter():
+            element_id = element.get("id")
+            if element_id and element_id not in ids:
+                ids[element_id] = element
+        return ids
+
+    def label(self, element: Any) -> _Label:
+        return _Label(self, element)
+
 
     def reference(self, use: Any) -> Any:
         """The element a <use> refers to in this document, else None."""
@@ -265,7 +282,7 @@ class Drawing:
         affine = visit.affine
         text = element.get("transform")
         if text is not None and text.strip():
-            affine = compose(affine, parse_transform(text, self.failing(element)))
+            affine = compose(affine, parse_transform(text, self.label(element).error))
         if name != "svg":
             return affine, visit.viewport
         where = self.label(element)
