@@ -68,6 +68,8 @@ SHAPES = ("polyline", "polygon", "path", "line", "rect")
 NO_CONTROL_POINTS = ("circle", "ellipse")
 #: Elements whose drawn children are read in place.
 GROUPS = ("g", "a")
+#: Elements drawn where they stand (anything else, and all it holds, is not).
+DRAWN = {*SHAPES, *NO_CONTROL_POINTS, *GROUPS, "switch", "svg", "use"}
 #: Elements whose children are drawn where they stand or through a <use>.
 DRAWN_CHILDREN = {*GROUPS, "switch", "svg", "symbol"}
 #: Elements a <switch> may choose (a comment or an unknown element is passed over).
@@ -524,8 +526,7 @@ def _drawn(drawing: Drawing, tally: _Tally, warn: Warn) -> Iterator[tuple[_Visit
         visit = stack.pop()
         element = visit.element
         name = _local_name(element.tag)
-        if name is None or not (name in SHAPES or name in NO_CONTROL_POINTS or name in GROUPS
-                                or name in ("switch", "svg", "use")):
+        if name not in DRAWN:
             continue
         if _hidden(element):
             tally.hidden += 1
@@ -550,8 +551,11 @@ def _drawn(drawing: Drawing, tally: _Tally, warn: Warn) -> Iterator[tuple[_Visit
         elif name == "use":
             stack.extend(_used(drawing, inside, warn, warned))
         else:
-            children = list(element) if name != "switch" else [choice for choice in [_switch_choice(element)]
-                                                                 if choice is not None]
+            if name == "switch":
+                choice = _switch_choice(element)
+                children = [] if choice is None else [choice]
+            else:
+                children = list(element)
             stack.extend(_Visit(child, affine, viewport, visit.via) for child in reversed(children))
 
 
