@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from spline_cli.common.columns import column_list
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, printable
 from spline_cli.common.fields import FIELD_NAMES, parse_fields
 from spline_cli.common.names import OVERLAYS
 
@@ -144,7 +144,7 @@ def warner(quiet: bool, progress: NoProgress | None = None) -> Callable[[str], N
 
     def warn(message: str) -> None:
         if not quiet:
-            say(f"spline-cli: warning: {message}", progress)
+            say(f"spline-cli: warning: {printable(message)}", progress)
 
     return warn
 
@@ -158,8 +158,8 @@ def say(text: str, progress: NoProgress | None = None) -> None:
 
 
 def fail(message: str, code: int) -> None:
-    """An error line on stderr, then exit with ``code``."""
-    click.echo(f"spline-cli: error: {message}", err=True)
+    """An error line on stderr (one line, whatever the message quotes), then exit with ``code``."""
+    click.echo(f"spline-cli: error: {printable(message)}", err=True)
     sys.exit(code)
 
 
@@ -185,7 +185,7 @@ def exit_codes(debug: bool) -> Iterator[None]:
 
             traceback.print_exc()
         click.echo(
-            f"spline-cli: internal error: {type(error).__name__}: {error}"
+            f"spline-cli: internal error: {type(error).__name__}: {printable(str(error))}"
             " (please report it; --debug shows the traceback)",
             err=True,
         )
