@@ -311,3 +311,75 @@ def test_the_comparison_is_usable_from_python(tmp_path):
     assert (difference.expected, difference.actual, difference.line) == (1.0, 1.5, 3)
     assert comparison.largest == difference
     assert diffing.compare(expected, actual, atol=0.5).equal
+
+
+# ---------------------------------------------------------------- numbers at the edges of JSON and CSV
+
+
+def one_curve(value: str, key: str = "points") -> str:
+    """A JSON output of one curve with ``value`` in points[1][1], or in speed[0]."""
+    if key == "points":
+        return '{"curves": [{"id": 0, "points": [[0, 0], [1, VALUE]]}]}'.replace("VALUE", value)
+    return '{"curves": [{"id": 0, "points": [[0, 0], [1, 1]], "speed": [VALUE, 1]}]}'.replace("VALUE", value)
+
+
+@pytest.mark.parametrize("value", ["1" * 5000, "-" + "9" * 400, "2" + "0" * 308, "1e400", "-1e99999999999",
+                                   "1" * 400 + ".5"])
+@pytest.mark.parametrize("key", ["points", "speed"])
+def test_a_json_number_beyond_double_range_is_named_in_place_as_convert_names_it(tmp_path, value, key):
+    good = write(tmp_path / "good.json", one_curve("1", key))
+    bad = write(tmp_path / "bad.json", one_curve(value, key))
+    where = "curves[0].points[1][1]" if key == "points" else "curves[0].speed[0]"
+    message = f"spline-cli: error: {bad}: {where}: number out of range for double precision\n"
+    for args in ((good, bad), (bad, good)):
+        result = diff(*args, code=1)
+        assert result.stdout == "" and result.stderr == message
+    if key == "points":  # convert reads the same loader's numbers and says the same
+        assert run("convert", str(bad), code=1).stderr == message
+
+
+def test_the_largest_json_integers_within_double_range_are_compared_as_numbers(tmp_path):
+    largest = int(1.7976931348623157e308)  # a 309-digit integer, exactly the largest double
+    expected = write(tmp_path / "expected.json", one_curve(str(largest)))
+    actual = write(tmp_path / "actual.json", one_curve("1.7976931348623157e308"))
+    diff(expected, actual, code=0)
+    diff(expected, write(tmp_path / "other.json", one_curve("1.7976931348623155e308")), code=1)
+
+
+def test_a_json_id_beyond_double_range_is_bad_data(tmp_path):
+    good = write(tmp_path / "good.json", '{"curves": [{"id": 0, "points": [[0, 0]]}]}')
+    bad = write(tmp_path / "bad.json", '{"curves": [{"id": ' + "7" * 400 + ', "points": [[0, 0]]}]}')
+    result = diff(good, bad, code=1)
+    assert result.stderr == f"spline-cli: error: {bad}: curves[0].id: number out of range for double precision\n"
+
+
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity"])
+def test_json_nan_and_infinity_literals_are_bad_data(tmp_path, literal):
+    good = write(tmp_path / "good.json", one_curve("1"))
+    bad = write(tmp_path / "bad.json", one_curve(literal))
+    result = diff(good, bad, code=1)
+    assert result.stderr == f"spline-cli: error: {bad}: JSON has {literal}, which is not a finite number\n"
+
+
+@pytest.mark.parametrize("field", ["nan", "-inf", "Infinity", "1e309"])
+def test_csv_nan_infinity_and_overflow_are_bad_data_with_line_and_column(tmp_path, field):
+    good = write(tmp_path / "good.csv", "x,y\n0,0\n1,1\n")
+    bad = write(tmp_path / "bad.csv", f"x,y\n0,0\n1,{field}\n")
+    result = diff(good, bad, code=1)
+    assert result.stderr.startswith(f"spline-cli: error: {bad}:3:2: ")
+    assert repr(field) in result.stderr and result.stderr.count("\n") == 1
+
+
+@pytest.mark.parametrize(("fmt", "zero", "negative_zero"), [
+    ("json", one_curve("0"), one_curve("-0")),
+    ("json", one_curve("0.0"), one_curve("-0.0")),
+    ("csv", "x,y\n0,0.0\n", "x,y\n0,-0.0\n"),
+])
+def test_negative_zero_equals_zero(tmp_path, fmt, zero, negative_zero):
+    # diff compares numbers: -0.0 == 0.0 (and the writers print -0.0 as 0.0)
+    diff(write(tmp_path / f"zero.{fmt}", zero), write(tmp_path / f"negative.{fmt}", negative_zero), code=0)
+
+
+@pytest.mark.parametrize("tiny", ["1e-400", "-2e-324"])
+def test_a_number_that_underflows_to_zero_is_zero(tmp_path, tiny):
+    diff(write(tmp_path / "zero.csv", "x,y\n0,0\n"), write(tmp_path / "tiny.csv", f"x,y\n0,{tiny}\n"), code=0)

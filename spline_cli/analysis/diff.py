@@ -176,6 +176,8 @@ def parse_json_output(text: str) -> list[CurveTable]:
         if not isinstance(item, dict):
             raise DataError(f"{where}: expected a curve object with \"points\"")
         label = item.get("id", index)
+        if isinstance(label, float) and not math.isfinite(label):  # no writer can write it
+            raise DataError(f"{where + '.' if where else ''}id: number out of range for double precision")
         table = CurveTable(label)
         for key, value in item.items():
             if key != "id":
@@ -211,8 +213,11 @@ def _json_columns(table: CurveTable, key: str, value: Any, where: str) -> None:
 
 
 def _finite(array: np.ndarray, where: str) -> np.ndarray:
+    """The array, or a DataError naming the first value out of double range
+    (the JSON loader reads such numbers, 1e400 or a 400-digit integer, as inf)."""
     if not np.isfinite(array).all():
-        raise DataError(f"{where}: number out of range for double precision")
+        position = "".join(f"[{int(index)}]" for index in np.argwhere(~np.isfinite(array))[0])
+        raise DataError(f"{where}{position}: number out of range for double precision")
     return array
 
 

@@ -47,9 +47,15 @@ def _reject_constant(name: str) -> float:
 
 
 def _json_integer(digits: str) -> int | float:
-    """Python refuses to read integers of more than 4300 digits; those are
-    far beyond double range anyway, so they become inf (reported in place)."""
-    return int(digits) if len(digits) < 4000 else float(digits)
+    """An integer literal: a Python int while it is within double range
+    (ids and counts stay exact), else inf, as 1e400 is, so that every
+    consumer reports it in place as out of range instead of failing to
+    convert it (OverflowError) or to read it at all (Python refuses int()
+    of more than 4300 digits: ValueError)."""
+    if len(digits) <= 300:  # below 10^300: always within double range
+        return int(digits)
+    nearest = float(digits)  # correctly rounded, any length; inf beyond the largest double
+    return nearest if math.isinf(nearest) else int(digits)
 
 
 def json_rows(value: Any, where: str) -> np.ndarray:
