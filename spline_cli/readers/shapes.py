@@ -462,3 +462,39 @@ def _geometry_lines(geometry: Any, where: str, warn: Warn) -> list[tuple[np.ndar
             points = points[:-1]  # a linear ring repeats its first position at the end
         lines.append((points, closed))
     return lines
+
+
+# ---------------------------------------------------------------- for diff, which reads SVG output back
+
+
+def svg_element(element: Any, name: str, number: int | None = None, line: int | None = None) -> _Element:
+    """How the functions below name an element in messages: ``<path id="p1">``,
+    ``<path> number 3`` or ``<path>``, at its line."""
+    return _Element(element, name, number, line)
+
+
+def parse_transform(text: str, where: _Element) -> tuple[float, ...]:
+    """A transform attribute as one affine map (a, b, c, d, e, f):
+    x' = a x + c y + e, y' = b x + d y + f."""
+    return _parse_transform(text, where)
+
+
+def compose_transforms(outer: tuple[float, ...], inner: tuple[float, ...]) -> tuple[float, ...]:
+    """The map ``outer(inner(p))``."""
+    return _compose(outer, inner)
+
+
+def apply_transform(transform: tuple[float, ...], points: np.ndarray, where: _Element) -> np.ndarray:
+    """Points (n, 2) mapped by ``transform``, element-wise."""
+    return _apply(transform, points, where)
+
+
+def number_pairs(text: str, where: _Element) -> np.ndarray:
+    """A points attribute as (n, 2) floats."""
+    return _number_pairs(text, where)
+
+
+def path_tokens(text: str, where: _Element) -> list[tuple[str, Any, int]]:
+    """Path data as ("command", letter, character) and ("number", value,
+    character) tokens, in the SVG path grammar (curved commands included)."""
+    return _path_tokens(text, where)
