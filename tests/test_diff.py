@@ -6,13 +6,23 @@ Exit status 0 when every value agrees within the tolerance (default exact),
 
 from __future__ import annotations
 
+import io
+import os
+import subprocess
+import sys
+import tracemalloc
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from spline_cli.analysis import diff as diffing
+from spline_cli.analysis import outputs
 from spline_cli.cli.app import cli
+from spline_cli.writers.sampled import csv_field
+
+CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 
 FORMATS = ("csv", "json", "svg")
 POINTS = "0 0\n1 2\n3 1\n4 4\n6 0\n"
@@ -207,12 +217,6 @@ def test_json_with_different_keys_is_a_reported_difference(tmp_path):
     assert "columns: expected x,y, actual x,y,speed" in out
 
 
-def test_svg_compares_only_the_curves_not_the_overlays(tmp_path):
-    expected = converted(tmp_path, "expected", POINTS, "svg")
-    actual = converted(tmp_path, "actual", POINTS, "svg", "--show", "control,points", "--y-up")
-    diff(expected, actual, code=0)
-
-
 # ---------------------------------------------------------------- errors
 
 
@@ -235,7 +239,11 @@ def test_a_missing_file_is_a_one_line_data_error(tmp_path):
         ("bad.json", '{"curves": [{"points": [[0, "a"]]}]}', "bad.json: curves[0].points[0]: expected a list of"),
         ("bad.json", '{"name": 1}', 'bad.json: expected {"curves": [...]}'),
         ("bad.svg", "<svg><polyline points='0,0 1,1'></svg>", "bad.svg:1:"),
-        ("bad.svg", "<svg><polyline points='0,0 1'/></svg>", "bad.svg: polyline 0: odd number of coordinates"),
+        ("bad.svg", "<svg><polyline points='0,0 1'/></svg>", "bad.svg:1: <polyline> number 1: points: an odd count"),
+        ("bad.svg", "<svg><path class='curve' d='M0,0 A1,1 0 0 1 2,2'/></svg>", "bad.svg:1: <path> number 1: d: arc"),
+        ("bad.svg", "<svg><g transform='spin(3)'><path d='M0,0 L1,1'/></g></svg>",
+         "bad.svg:1: <g>: transform: unknown function 'spin'"),
+        ("bad.svg", "<html><polyline points='0,0 1,1'/></html>", "bad.svg: not an SVG document"),
         ("bad.svg", "<svg><rect/></svg>", "bad.svg: no <polyline>"),
     ],
 )
@@ -383,3 +391,161 @@ def test_negative_zero_equals_zero(tmp_path, fmt, zero, negative_zero):
 @pytest.mark.parametrize("tiny", ["1e-400", "-2e-324"])
 def test_a_number_that_underflows_to_zero_is_zero(tmp_path, tiny):
     diff(write(tmp_path / "zero.csv", "x,y\n0,0\n"), write(tmp_path / "tiny.csv", f"x,y\n0,{tiny}\n"), code=0)
+
+
+# ---------------------------------------------------------------- CSV, a block at a time
+
+
+def random_output(seed: int, labelled: bool) -> tuple[str, str]:
+    """Two CSV outputs with some equal and some nudged values, curves of
+    uneven lengths, a missing curve or row here and there (their
+    comparison exercises every branch of the streamed comparison)."""
+    rng = np.random.default_rng(seed)
+    labels = ["a", "b", "c,d", "e\"f", "a long curve label of many bytes", "0"][: rng.integers(2, 7)] if labelled \
+        else [None]
+    texts = []
+    for side in range(2):
+        rows = ["curve,x,y,speed" if labelled else "x,y,speed"]
+        for label in labels:
+            if side == 1 and labelled and rng.random() < 0.15:
+                continue  # a curve left out
+            count = int(rng.integers(0, 40))
+            values = np.round(rng.normal(size=(count, 3)) * 100, int(rng.integers(0, 17)))
+            if side == 1:
+                nudged = rng.random(values.shape) < 0.1
+                values = np.where(nudged, values * (1 + 1e-12), values)
+            field = csv_field(label) + "," if labelled else ""
+            rows += [field + ",".join(repr(float(value)) for value in row) for row in values]
+        texts.append("\n".join(rows) + "\n")
+    return texts[0], texts[1]
+
+
+@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("block_bytes", [1, 64, 1 << 20])
+def test_a_streamed_csv_comparison_is_the_comparison_in_memory(monkeypatch, seed, block_bytes):
+    # blocks of one line, of a few lines and of the whole file; the record
+    # parser (quotes, long labels) and numpy's path side by side
+    expected, actual = random_output(seed, labelled=seed % 3 != 0)
+    monkeypatch.setattr(outputs, "CSV_BLOCK_BYTES", block_bytes)
+    monkeypatch.setattr(diffing, "BLOCK_ROWS", 3 if block_bytes == 1 else 1 << 13)
+    streamed = diffing.compare_csv(*(outputs.CsvOutput(outputs.csv_blocks(io.BytesIO(text.encode())), name)
+                                     for text, name in ((expected, "e.csv"), (actual, "a.csv"))),
+                                   rtol=1e-13, listed=None)
+    in_memory = diffing.compare(diffing.parse_output(expected.encode(), "e.csv", "csv"),
+                                diffing.parse_output(actual.encode(), "a.csv", "csv"), rtol=1e-13, listed=None)
+    assert streamed == in_memory
+
+
+def test_differing_values_are_counted_as_numpy_counts_them(tmp_path):
+    rng = np.random.default_rng(7)
+    expected = rng.normal(size=(30000, 2)) * 1e3
+    actual = expected * (1 + rng.choice([0.0, 1e-15, 1e-9], size=expected.shape))
+    for name, values in (("expected", expected), ("actual", actual)):
+        np.savetxt(tmp_path / f"{name}.csv", values, delimiter=",", header="x,y", comments="", fmt="%.17g")
+    out = diff(tmp_path / "expected.csv", tmp_path / "actual.csv", "--rtol", "1e-12", code=1).stdout
+    reference = np.count_nonzero(np.abs(actual - expected) > 1e-12 * np.abs(expected))
+    assert f"{reference} of 60000 compared values differ" in out
+    first_row = int(np.flatnonzero((np.abs(actual - expected) > 1e-12 * np.abs(expected)).any(axis=1))[0])
+    assert f"curve 0, row {first_row} (line {first_row + 2}), column" in out
+
+
+def test_a_difference_far_into_a_large_csv_names_its_line(tmp_path):
+    rows = "".join(f"{i},{i * 0.5!r}\n" for i in range(200_000))
+    expected = write(tmp_path / "expected.csv", "x,y\n" + rows)
+    changed = rows.replace("\n187654,93827.0\n", "\n187654,93827.25\n")
+    assert changed != rows
+    actual = write(tmp_path / "actual.csv", "x,y\n" + changed)
+    out = diff(expected, actual, code=1).stdout
+    assert "curve 0, row 187654 (line 187656), column y: expected 93827.0, actual 93827.25" in out
+
+
+def test_comparing_large_csvs_takes_the_memory_of_a_block(tmp_path):
+    rows = "".join(f"{i},{i / 7!r}\n" for i in range(250_000))
+    expected = write(tmp_path / "expected.csv", "x,y\n" + rows)
+    actual = write(tmp_path / "actual.csv", "x,y\n" + rows.replace("\n249999,", "\n249999.5,"))
+    both = expected.stat().st_size + actual.stat().st_size  # 11.6 MB; their floats another 8 MB
+    tracemalloc.start()
+    try:
+        _, _, comparison = diffing.diff_files(str(expected), str(actual))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert (comparison.differing, comparison.compared) == (1, 500_000)
+    assert peak < both / 2 and peak < 32 * outputs.CSV_BLOCK_BYTES, f"{peak / 1e6:.1f} MB"
+
+
+@pytest.mark.parametrize("text", [
+    "curve,x,y\r\na,0,0\r\na,1,1\r\nb,2,2\r\n",  # CRLF
+    "curve,x,y\na,0,0\n\na,1,1\n \nb,2,2",  # blank lines and no final newline
+    'curve,x,y\n"a",0,0\na,1,1\n"b",2,2\n',  # quoted labels
+    "\ufeffcurve,x,y\na, 0 ,0\na,1,+1\nb,2.,2e0\n",  # a BOM, spaces and other spellings of numbers
+])
+def test_every_spelling_of_a_csv_compares_by_its_values(tmp_path, text):
+    plain = write(tmp_path / "plain.csv", "curve,x,y\na,0,0\na,1,1\nb,2,2\n")
+    diff(plain, write(tmp_path / "other.csv", text), code=0)
+
+
+def test_a_label_split_over_lines_is_one_label(tmp_path):
+    expected = write(tmp_path / "expected.csv", 'curve,x,y\n"one\nlabel",0,0\n"one\nlabel",1,1\nb,0,0\n')
+    actual = write(tmp_path / "actual.csv", 'curve,x,y\n"one\nlabel",0,0\n"one\nlabel",1,2\nb,0,0\n')
+    out = diff(expected, actual, code=1).stdout
+    assert "curve 0 ('one\\nlabel'), row 1 (line 4), column y: expected 1.0, actual 2.0" in out
+
+
+# ---------------------------------------------------------------- standard output
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+@pytest.mark.parametrize("folders", [False])
+def test_a_report_to_a_full_disk_is_bad_data_in_one_line(tmp_path, folders):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    actual = converted(tmp_path, "actual", POINTS_NUDGED, "csv")
+    if folders:
+        for name, path in (("expected", expected), ("actual", actual)):
+            (tmp_path / f"{name}-folder").mkdir()
+            path.rename(tmp_path / f"{name}-folder" / "pts.csv")
+        expected, actual = tmp_path / "expected-folder", tmp_path / "actual-folder"
+    command = [str(CONSOLE_SCRIPT), "diff", str(expected), str(actual)]
+    with open("/dev/full", "wb") as full:
+        completed = subprocess.run(command, stdout=full, stderr=subprocess.PIPE, timeout=60, check=False)
+    assert completed.returncode == 1
+    assert completed.stderr == b"spline-cli: error: cannot write to standard output: No space left on device\n"
+    with open("/dev/full", "wb") as full:  # nothing to report: nothing written, equal
+        same = subprocess.run([str(CONSOLE_SCRIPT), "diff", str(expected), str(expected)], stdout=full,
+                              stderr=subprocess.PIPE, timeout=60, check=False)
+    assert (same.returncode, same.stderr) == (0, b"")
+
+
+def test_json_keys_shorter_than_the_points_are_compared_as_far_as_they_go(tmp_path):
+    expected = write(tmp_path / "expected.json", '{"curves": [{"id": 0, "points": [[0, 0], [1, 1], [2, 2]],'
+                                                 ' "speed": [1, 1]}]}')
+    actual = write(tmp_path / "actual.json", '{"curves": [{"id": 0, "points": [[0, 0], [1, 1], [2, 2.5]],'
+                                             ' "speed": [1, 1.5]}]}')
+    out = diff(expected, actual, code=1).stdout
+    lines = out.splitlines()
+    # row by row: speed's row 1 before y's row 2; 6 point values and 2 speeds compared
+    assert lines[1] == "  curve 0, row 1, column speed: expected 1.0, actual 1.5 (deviation 0.5)"
+    assert lines[2] == "  curve 0, row 2, column y: expected 2.0, actual 2.5 (deviation 0.5)"
+    assert "largest deviation: 0.5, relative 0.5 at curve 0, row 1, column speed" in out
+    assert "2 of 8 compared values differ" in out
+
+
+@pytest.mark.parametrize("folders", [False])
+def test_a_closed_standard_output_matters_only_when_there_is_a_report(tmp_path, folders):
+    expected = converted(tmp_path, "expected", POINTS, "csv")
+    actual = converted(tmp_path, "actual", POINTS_NUDGED, "csv")
+    if folders:
+        for name, path in (("expected", expected), ("actual", actual)):
+            (tmp_path / f"{name}-folder").mkdir()
+            path.rename(tmp_path / f"{name}-folder" / "pts.csv")
+        expected, actual = tmp_path / "expected-folder", tmp_path / "actual-folder"
+
+    def closed(left: Path, right: Path) -> subprocess.CompletedProcess:
+        return subprocess.run(["sh", "-c", f'"{CONSOLE_SCRIPT}" diff "{left}" "{right}" >&-'], capture_output=True,
+                              timeout=60, check=False)
+
+    same = closed(expected, expected)
+    assert (same.returncode, same.stderr) == (0, b"")
+    different = closed(expected, actual)
+    assert (different.returncode, different.stderr) == (1, b"spline-cli: error: cannot write to standard output:"
+                                                            b" it is closed\n")

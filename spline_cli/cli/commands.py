@@ -8,6 +8,7 @@ are imported inside the commands so that ``spline-cli --help`` stays fast.
 from __future__ import annotations
 
 import sys
+from contextlib import ExitStack
 
 import click
 
@@ -30,30 +31,44 @@ EXIT_DIFFERENT = 1
               help="Format of both files (default: from the extensions, else sniffed).")
 @click.option("--max-listed", type=click.IntRange(min=0), default=10, show_default=True,
               help="List at most this many differing values (all are counted).")
+@click.option("--ignore-attributes", is_flag=True,
+              help="SVG: compare only what is drawn, not the drawing attributes (size, viewBox, stroke,"
+                   " stroke width, background, overlays present).")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing on a difference: the exit status says it.")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
-def diff(expected, actual, rtol, atol, fmt, max_listed, quiet, debug) -> None:
+def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet, debug) -> None:
     """Compare two outputs of spline-cli numerically: CSV with CSV, JSON with
-    JSON, SVG with SVG (the curves' polyline points).
+    JSON, SVG with SVG (the curves as drawn, and their drawing attributes).
 
     Exit status 0 when every value agrees within the tolerance, 1 when the
-    files differ (values, curve counts, ids, columns or row counts) or one
-    cannot be read, 2 for bad usage.  A difference is reported with its
-    curve, row, column and both values, then the largest deviation.
+    files differ (values, curve counts, ids, columns, row counts, SVG
+    attributes) or one cannot be read, 2 for bad usage.  A difference is
+    reported with its curve, row, column and both values, then the largest
+    deviation.
     """
     if expected == "-" and actual == "-":
         raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
-    with exit_codes(debug):
+    with exit_codes(debug), ExitStack() as opened:
         from spline_cli.analysis.diff import FormatMismatch, diff_files, report_lines
+        from spline_cli.writers.atomic import atomic_output
+
+        streams = []
+
+        def report(lines: list[str]) -> None:
+            """Lines on stdout, opened at the first (so an equal run writes nothing at all); a
+            failing stdout is bad data, one line and exit 1, as for convert."""
+            if lines and not quiet:
+                if not streams:
+                    streams.append(opened.enter_context(atomic_output("-")))
+                streams[0].write("".join(f"{line}\n" for line in lines).encode())
 
         try:
-            left, right, comparison = diff_files(expected, actual, rtol, atol, fmt, listed=max_listed)
+            left, right, comparison = diff_files(expected, actual, rtol, atol, fmt, max_listed, not ignore_attributes)
         except FormatMismatch as error:
             raise click.UsageError(str(error)) from None
-        if comparison.equal:
-            return
-        if not quiet:
-            click.echo("\n".join(report_lines(comparison, left.name, right.name)))
+        report(report_lines(comparison, left, right))
+        different = not comparison.equal
+    if different:
         sys.exit(EXIT_DIFFERENT)
 
 
