@@ -496,7 +496,7 @@ def test_a_label_split_over_lines_is_one_label(tmp_path):
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
-@pytest.mark.parametrize("folders", [False])
+@pytest.mark.parametrize("folders", [False, True])
 def test_a_report_to_a_full_disk_is_bad_data_in_one_line(tmp_path, folders):
     expected = converted(tmp_path, "expected", POINTS, "csv")
     actual = converted(tmp_path, "actual", POINTS_NUDGED, "csv")
@@ -530,7 +530,7 @@ def test_json_keys_shorter_than_the_points_are_compared_as_far_as_they_go(tmp_pa
     assert "2 of 8 compared values differ" in out
 
 
-@pytest.mark.parametrize("folders", [False])
+@pytest.mark.parametrize("folders", [False, True])
 def test_a_closed_standard_output_matters_only_when_there_is_a_report(tmp_path, folders):
     expected = converted(tmp_path, "expected", POINTS, "csv")
     actual = converted(tmp_path, "actual", POINTS_NUDGED, "csv")

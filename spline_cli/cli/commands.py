@@ -1,5 +1,6 @@
 """The ``diff`` and ``info`` commands (issue 5): parse options, call
-spline_cli.analysis.diff / spline_cli.analysis.info, map errors to exit codes.
+spline_cli.analysis.diff (.folders for two folders) / spline_cli.analysis.info,
+map errors to exit codes.
 
 spline_cli.cli registers them on the group.  numpy and the library modules
 are imported inside the commands so that ``spline-cli --help`` stays fast.
@@ -7,6 +8,7 @@ are imported inside the commands so that ``spline-cli --help`` stays fast.
 
 from __future__ import annotations
 
+import os
 import sys
 from contextlib import ExitStack
 
@@ -28,9 +30,9 @@ EXIT_DIFFERENT = 1
 @click.option("--atol", type=FiniteFloat(0.0), default=0.0, show_default=True,
               help="Absolute tolerance (with both 0, values must be exactly equal).")
 @click.option("--format", "fmt", type=click.Choice(("csv", "json", "svg")),
-              help="Format of both files (default: from the extensions, else sniffed).")
+              help="Format of both files (default: from the extensions, else sniffed; not with folders).")
 @click.option("--max-listed", type=click.IntRange(min=0), default=10, show_default=True,
-              help="List at most this many differing values (all are counted).")
+              help="List at most this many differing values (all are counted), per file.")
 @click.option("--ignore-attributes", is_flag=True,
               help="SVG: compare only what is drawn, not the drawing attributes (size, viewBox, stroke,"
                    " stroke width, background, overlays present).")
@@ -39,17 +41,21 @@ EXIT_DIFFERENT = 1
 def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet, debug) -> None:
     """Compare two outputs of spline-cli numerically: CSV with CSV, JSON with
     JSON, SVG with SVG (the curves as drawn, and their drawing attributes).
+    Given two folders, compare every file in either of them, recursively.
 
     Exit status 0 when every value agrees within the tolerance, 1 when the
     files differ (values, curve counts, ids, columns, row counts, SVG
-    attributes) or one cannot be read, 2 for bad usage.  A difference is
-    reported with its curve, row, column and both values, then the largest
-    deviation.
+    attributes; in folders also a missing or extra file) or one cannot be
+    read, 2 for bad usage.  A difference is reported with its curve, row,
+    column and both values, then the largest deviation; folders end with a
+    summary: "D of N files differ, M missing, E extra".
     """
     if expected == "-" and actual == "-":
         raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
+    folders = _folders(expected, actual, fmt)
     with exit_codes(debug), ExitStack() as opened:
         from spline_cli.analysis.diff import FormatMismatch, diff_files, report_lines
+        from spline_cli.analysis.folders import FolderSummary, diff_folders
         from spline_cli.writers.atomic import atomic_output
 
         streams = []
@@ -62,14 +68,41 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet
                     streams.append(opened.enter_context(atomic_output("-")))
                 streams[0].write("".join(f"{line}\n" for line in lines).encode())
 
-        try:
-            left, right, comparison = diff_files(expected, actual, rtol, atol, fmt, max_listed, not ignore_attributes)
-        except FormatMismatch as error:
-            raise click.UsageError(str(error)) from None
-        report(report_lines(comparison, left, right))
-        different = not comparison.equal
+        if folders:  # each file reported as it is compared
+            summary = FolderSummary()
+            for outcome in diff_folders(expected, actual, rtol, atol, max_listed, not ignore_attributes):
+                summary.add(outcome)
+                report(outcome.lines)
+            report([] if summary.equal else [summary.line()])
+            different = not summary.equal
+        else:
+            try:
+                left, right, comparison = diff_files(expected, actual, rtol, atol, fmt, max_listed,
+                                                     not ignore_attributes)
+            except FormatMismatch as error:
+                raise click.UsageError(str(error)) from None
+            report(report_lines(comparison, left, right))
+            different = not comparison.equal
     if different:
         sys.exit(EXIT_DIFFERENT)
+
+
+def _folders(expected: str, actual: str, fmt: str | None) -> bool:
+    """Whether diff compares two folders; a folder with a file, with stdin
+    or with nothing (a missing folder) is a usage error."""
+    is_folder = [path != "-" and os.path.isdir(path) for path in (expected, actual)]
+    if not any(is_folder):
+        return False
+    if all(is_folder):
+        if fmt is not None:
+            raise click.UsageError("--format is for two files: in folders, each file's extension gives its format")
+        return True
+    folder, other = (expected, actual) if is_folder[0] else (actual, expected)
+    if other == "-":
+        raise click.UsageError(f"cannot compare folder {folder} with standard input")
+    if os.path.exists(other):
+        raise click.UsageError(f"cannot compare folder {folder} with file {other}: give two files or two folders")
+    raise click.UsageError(f"{other}: no such folder to compare with folder {folder}")
 
 
 @click.command(epilog=EXAMPLES["info"])

@@ -35,9 +35,9 @@ Examples:
   # a golden check in CI, exactly, then within a relative tolerance (a pipeline)
   spline-cli convert pts.csv -o out.csv && spline-cli diff golden/pts.csv out.csv
   spline-cli convert pts.csv | spline-cli diff golden/pts.csv - --rtol 1e-12
-  # a batch: every new drawing against its golden file
-  spline-cli convert --out-dir out/ --to svg data/*.csv
-  for f in out/*.svg; do spline-cli diff "golden/${f#out/}" "$f" || exit 1; done
+  # a batch: every output rebuilt into out/, then the whole folder against golden/
+  spline-cli convert --out-dir out/ --to svg data/*.csv && spline-cli convert pts.csv -o out/pts.csv
+  spline-cli diff golden/ out/
 """,
     "info": f"""\b
 Examples:
