@@ -19,16 +19,19 @@ not curves: they are skipped with a warning.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
 
 import numpy as np
 
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
+from spline_cli.readers import svgtransform
 from spline_cli.readers.jsonin import check_text, json_rows, load_json
-from spline_cli.readers.outlines import closed_outline
+from spline_cli.readers.outlines import NUMBER, closed_outline, point_pairs
 from spline_cli.readers.sources import Warn
 from spline_cli.readers.svgdrawing import parse_svg
+from spline_cli.readers.svgtransform import Affine
 
 GEOJSON_GEOMETRIES = {"Point", "MultiPoint", "LineString", "MultiLineString", "Polygon", "MultiPolygon",
                       "GeometryCollection"}
@@ -168,3 +171,75 @@ def _coordinate_lines(geometry: dict, kind: str, here: str) -> list[tuple[np.nda
         outline = closed_outline(points, closed)
         lines.append(outline if outline is not None else (points, False))
     return lines
+
+
+# ---------------------------------------------------------------- for diff, which reads SVG output back
+
+
+#: Elements whose content is not drawn where it stands (templates, clip paths, ...).
+NOT_DRAWN = {"defs", "symbol", "clipPath", "mask", "marker", "pattern", "metadata", "title", "desc", "style"}
+
+
+class SvgElement:
+    """An element to name in messages: ``<path id="p1">`` or ``<path> number 3``."""
+
+    def __init__(self, element: Any, name: str, number: int | None, line: int | None) -> None:
+        self.element, self.name, self.line = element, name, line
+        element_id = element.get("id")
+        if element_id:
+            self.label = f'<{name} id="{element_id}">'
+        else:
+            self.label = f"<{name}>" if number is None else f"<{name}> number {number}"
+
+    def error(self, message: str) -> DataError:
+        return DataError(f"{self.label}: {message}", line=self.line)
+
+
+def svg_element(element: Any, name: str, number: int | None = None, line: int | None = None) -> SvgElement:
+    """How the functions below name an element in messages, at its line."""
+    return SvgElement(element, name, number, line)
+
+
+def parse_transform(text: str, where: SvgElement) -> Affine:
+    """A transform attribute as one affine map (a, b, c, d, e, f):
+    x' = a x + c y + e, y' = b x + d y + f (the SVG reader's grammar)."""
+    return svgtransform.parse_transform(text, where.error)
+
+
+def compose_transforms(outer: Affine, inner: Affine) -> Affine:
+    """The map ``outer(inner(p))``."""
+    return svgtransform.compose(outer, inner)
+
+
+def apply_transform(transform: Affine, points: np.ndarray, where: SvgElement) -> np.ndarray:
+    """Points (n, 2) mapped by ``transform``, element-wise."""
+    return svgtransform.apply_affine(transform, points, where.error)
+
+
+def number_pairs(text: str, where: SvgElement) -> np.ndarray:
+    """A points attribute as (n, 2) floats (the SVG reader's grammar)."""
+    return point_pairs(text, where.error)
+
+
+_PATH_TOKEN = re.compile(r"[\x20\t\n\r,]*(?:([MmLlHhVvZzCcSsQqTtAa])|(" + NUMBER + "))")
+_TRAILING = re.compile(r"[\x20\t\n\r,]*")
+
+
+def path_tokens(text: str, where: SvgElement) -> list[tuple[str, Any, int]]:
+    """Path data as ("command", letter, character) and ("number", value,
+    character) tokens, in the SVG path grammar (curved commands included)."""
+    tokens: list[tuple[str, Any, int]] = []
+    position = 0
+    while (match := _PATH_TOKEN.match(text, position)) is not None:
+        if match.group(1):
+            tokens.append(("command", match.group(1), match.start(1) + 1))
+        else:
+            value = float(match.group(2))
+            if not math.isfinite(value):
+                raise where.error(f"d: number out of range for double precision: {match.group(2)[:40]!r}")
+            tokens.append(("number", value, match.start(2) + 1))
+        position = match.end()
+    rest = _TRAILING.match(text, position).end()
+    if rest != len(text):
+        raise where.error(f"d: unexpected {text[rest]!r} at character {rest + 1}")
+    return tokens
