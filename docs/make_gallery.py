@@ -4,8 +4,8 @@ and a B-spline on the same points.  `make gallery` runs it.
 
 Each cell is one drawing of spline-cli's own SVG writer (exact Bézier paths,
 control polygon and points), nested as an <svg> in one picture.  With
-resvg-py installed (the test extra) a PNG rendering is written beside each
-SVG.  A combination the library refuses (a closed polynomial, ...) is an
+resvg-py installed (spline-cli's PNG renderer) a PNG rendering is written
+beside each SVG.  A combination the library refuses (a closed polynomial, ...) is an
 empty cell that says so.
 
     python docs/make_gallery.py [OUTPUT_DIR]    (default: docs/)

@@ -32,13 +32,22 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import DEFAULTS, INPUT_FORMATS, OUTPUT_FORMATS, OVERLAYS, SVG_STYLES
+from spline_cli.common.names import (
+    ASPECTS,
+    CONVERT_FORMATS,
+    DEFAULTS,
+    DRAWING_FORMATS,
+    INPUT_FORMATS,
+    OVERLAYS,
+    SVG_STYLES,
+    Y_DOWN_FORMATS,
+    output_format_of,
+)
 from spline_cli.curves.base import CurveSpec
 from spline_cli.curves.plan import plan
 from spline_cli.model.control import ControlCurve
 from spline_cli.model.numerics import check_finite, overflow
 from spline_cli.pipeline.convert import ConvertOptions, resolve, write_sampled
-from spline_cli.readers.sources import OUTPUT_EXTENSIONS
 from spline_cli.sampling.uniform import sample, sample_blocks
 from spline_cli.writers.sampled import SampledCurve, SvgOptions
 
@@ -46,8 +55,8 @@ __all__ = ["ControlPoints", "Spline", "build", "read", "write"]
 
 #: Float arrays as the API returns them.
 Array = NDArray[np.float64]
-#: The SVG options of ``write`` (convert's --y-up, --show, --svg-style, --stroke, ...).
-SVG_KEYWORDS = ("y_up", "show", "style", "stroke", "stroke_width", "width", "height", "background")
+#: The SVG (and PNG) options of ``write`` (convert's --y-up/--y-down, --aspect, --show, --svg-style, --stroke, ...).
+SVG_KEYWORDS = ("y_up", "aspect", "show", "style", "stroke", "stroke_width", "width", "height", "background")
 
 
 # ---------------------------------------------------------------- the curve
@@ -560,6 +569,9 @@ class ControlPoints:
         The input's name, for messages.
     line : int, optional
         The input line where the curve starts.
+    format : {"csv", "json", "svg", "geojson"}, optional
+        The format it was read as; None when not read.  A curve read from an
+        SVG has y pointing down, and :func:`write` draws it so by default.
 
     Examples
     --------
@@ -577,6 +589,7 @@ class ControlPoints:
     options: Mapping[str, Any] = field(default_factory=dict)
     source: str = "<input>"
     line: int | None = None
+    format: str | None = None
 
     def __post_init__(self) -> None:
         points = np.array(self.points, dtype=float)
@@ -624,19 +637,19 @@ class ControlPoints:
                  if value is not None}
         try:
             return _spline(_point_array(self.points, "points"), _tangent_array(self.tangents), given,
-                           dict(self.options), self.id, self.source)
+                           dict(self.options), self.id, self.source, self.format)
         except DataError as error:
             raise error.located(self.source, self.line) from None
 
 
 def _spline(points: np.ndarray, tangents: np.ndarray | None, given: dict[str, Any], own: dict[str, Any],
-            curve_id: Any, source: str = "<input>") -> Spline:
+            curve_id: Any, source: str = "<input>", input_format: str | None = None) -> Spline:
     """The spline of these points: ``given`` checked as a JSON curve's own
     options are, then convert's precedence over ``own`` and DEFAULTS."""
     given = {name: _number(value, name) for name, value in given.items()}
     defaults = ConvertOptions(settings=dict(DEFAULTS))
     resolve(ControlCurve(points, options=given), defaults)  # only to check them, with convert's messages
-    control = ControlCurve(points, tangents, curve_id, own, source)
+    control = ControlCurve(points, tangents, curve_id, own, source, input_format=input_format)
     spec, samples = resolve(control, ConvertOptions(settings={**DEFAULTS, **given}, explicit=frozenset(given)))
     return Spline(control, spec, samples)
 
@@ -736,14 +749,14 @@ def read(source: str | os.PathLike[str] | bytes, format: str | None = None, *,
         warnings.warn(message, UserWarning, stacklevel=2)
     return [ControlPoints(np.asarray(curve.points, dtype=float),
                           None if curve.tangents is None else np.asarray(curve.tangents, dtype=float),
-                          curve.curve_id, curve.options, curve.source, curve.line)
+                          curve.curve_id, curve.options, curve.source, curve.line, curve.input_format)
             for curve in curves]
 
 
 def write(target: str | os.PathLike[str] | BinaryIO, curves: Spline | ArrayLike | Iterable[Spline | ArrayLike],
           format: str | None = None, *, n: int | None = None, precision: int | None = None,
           ids: Sequence[str | int | float] | None = None, **svg: Any) -> None:
-    """Write curves as CSV, JSON or SVG, byte for byte as ``spline-cli convert`` writes them.
+    """Write curves as CSV, JSON, SVG or PNG, byte for byte as ``spline-cli convert`` writes them.
 
     A file is written atomically: to a temporary file beside it, renamed over
     it only when complete, so a failure leaves no partial file.
@@ -757,8 +770,10 @@ def write(target: str | os.PathLike[str] | BinaryIO, curves: Spline | ArrayLike 
         Splines are sampled by the S*N+1 rule (``n``, else each one's
         ``samples``) and carry what SVG's path style and overlays need;
         arrays are samples already made (by ``sample_spacing``, say).
-    format : {"csv", "json", "svg"}, optional
-        Default: from the file's extension, else csv (``--to``).
+    format : {"csv", "json", "svg", "png"}, optional
+        Default: from the file's extension (``.csv .json .svg .png``); csv
+        for a stream, standard output and a name without an extension; any
+        other extension is a DataError (``--to``).
     n : int, optional
         Samples per segment of every Spline, instead of its ``samples``.
     precision : int, optional
@@ -769,9 +784,13 @@ def write(target: str | os.PathLike[str] | BinaryIO, curves: Spline | ArrayLike 
         read with, else its position.  CSV writes a ``curve`` column when
         there are several curves.
     **svg
-        For SVG, convert's drawing options: ``y_up`` (bool), ``show``
-        (overlays from ``"control,points,tangents,joints,curvature"``, a
-        string or a sequence; control and points need Splines), ``style``
+        For SVG and PNG, convert's drawing options: ``y_up`` (True: up,
+        False: down; None or ``"auto"``, the default: down when every curve
+        is a Spline read from an SVG, else up, as convert draws its inputs;
+        arrays of samples carry no source and count as up), ``aspect``
+        (``"equal"`` or ``"fill"``, which needs ``width`` and ``height``),
+        ``show`` (overlays from ``"control,points,tangents,joints,curvature"``,
+        a string or a sequence; control and points need Splines), ``style``
         (``"polyline"`` or ``"path"``), ``stroke`` and ``background``
         (colours), ``stroke_width`` (float), ``width`` and ``height`` (pixels).
 
@@ -800,10 +819,12 @@ def write(target: str | os.PathLike[str] | BinaryIO, curves: Spline | ArrayLike 
     stream = target if hasattr(target, "write") else None
     path = None if stream is not None else os.fspath(target)
     if format is None:
-        extension = os.path.splitext(path)[1].lower() if path is not None else ""
-        format = OUTPUT_EXTENSIONS.get(extension, "csv")
-    if format not in OUTPUT_FORMATS:
-        raise DataError(f"unknown output format {format!r} (one of {', '.join(OUTPUT_FORMATS)})")
+        try:
+            format = output_format_of(path)
+        except ValueError as error:
+            raise DataError(f"{error}; or pass format= one of {', '.join(CONVERT_FORMATS)}") from None
+    if format not in CONVERT_FORMATS:
+        raise DataError(f"unknown output format {format!r} (one of {', '.join(CONVERT_FORMATS)})")
     items = [curves] if isinstance(curves, (Spline, np.ndarray)) else list(curves)
     if not items:
         raise DataError("no curves to write")
@@ -837,7 +858,7 @@ def _sampled(item: Any, index: Any, named: bool, n: int | None) -> SampledCurve:
         count = n or item.samples
         return SampledCurve(label, partial(sample_blocks, item._plan, count), item.control_points, item.dims,
                             item.ends == "closed", item.segment_count * count + 1, plan=item._plan,
-                            samples_per_segment=count)
+                            samples_per_segment=count, y_down=item._control.input_format in Y_DOWN_FORMATS)
     points = _point_array(item, f"curves[{index}]" if not named else f"curve {index!r}")
     return SampledCurve(index, lambda: iter((points,)), points, points.shape[1], count=points.shape[0])
 
@@ -849,7 +870,7 @@ def _svg_options(given: dict[str, Any], fmt: str) -> SvgOptions:
     unknown = sorted(set(given) - set(SVG_KEYWORDS))
     if unknown:
         raise TypeError(f"write() got an unexpected keyword argument {unknown[0]!r}")
-    if given and fmt != "svg":
+    if given and fmt not in DRAWING_FORMATS:
         raise DataError(f"{', '.join(sorted(given))}: SVG options, but the format is {fmt}")
     options = dict(given)
     if "show" in options:
@@ -877,5 +898,19 @@ def _svg_options(given: dict[str, Any], fmt: str) -> SvgOptions:
         if options.get(name) is not None:
             options[name] = _whole(options[name], name)
     if "y_up" in options:
-        options["y_up"] = bool(options["y_up"])
+        y_up = options["y_up"]
+        if y_up is None or (isinstance(y_up, str) and y_up == "auto"):
+            options["y_up"] = None
+        elif isinstance(y_up, (bool, np.bool_)):
+            options["y_up"] = bool(y_up)
+        else:
+            raise DataError(f"y_up: expected True, False, None or 'auto', got {y_up!r}")
+    if "aspect" in options and options["aspect"] not in ASPECTS:
+        raise DataError(f"aspect: expected one of {', '.join(ASPECTS)}, got {options['aspect']!r}")
+    if options.get("aspect") == "fill":
+        if options.get("width") is None or options.get("height") is None:
+            raise DataError("aspect: 'fill' needs both width and height (the size to fill)")
+        if "curvature" in options.get("show", ()):
+            raise DataError("show: the curvature comb needs aspect 'equal': unequal x and y scales change the"
+                            " curvature that a picture shows")
     return SvgOptions(**options)

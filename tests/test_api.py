@@ -363,7 +363,7 @@ def test_write_to_a_stream_and_the_format_rule(tmp_path):
 
 
 @pytest.mark.parametrize(("arguments", "message"), [
-    ({"format": "png"}, "unknown output format 'png'"),
+    ({"format": "gif"}, "unknown output format 'gif'"),
     ({"n": 0}, "n: expected a whole number >= 1"),
     ({"precision": 18}, "precision: expected a whole number from 0 to 17"),
     ({"ids": ["a", "b"]}, "ids: 2 ids for 1 curves"),
@@ -373,7 +373,7 @@ def test_write_to_a_stream_and_the_format_rule(tmp_path):
     ({"y_up": True, "format": "csv"}, "y_up: SVG options, but the format is csv"),
 ])
 def test_write_refuses_bad_arguments_and_leaves_no_file(tmp_path, arguments, message):
-    target = tmp_path / "out.txt"
+    target = tmp_path / "out.csv"
     with pytest.raises(spline_cli.DataError) as caught:
         spline_cli.write(target, spline_cli.build(POINTS), **arguments)
     assert message in str(caught.value)

@@ -95,13 +95,32 @@ def test_dash_output_is_stdout(zigzag):
 @pytest.mark.parametrize(
     ("name", "start"),
     [("out.csv", b"x,y\n"), ("out.json", b'{"curves":'), ("out.svg", b"<?xml"), ("out.SVG", b"<?xml"),
-     ("out.txt", b"x,y\n"), ("out", b"x,y\n")],
+     ("out.png", b"\x89PNG\r\n\x1a\n"), ("out", b"x,y\n")],
 )
 def test_output_format_from_the_extension_of_o(zigzag, tmp_path, name, start):
     target = tmp_path / name
     result = run("convert", str(zigzag), "-o", str(target))
     assert result.stdout == ""
     assert target.read_bytes().startswith(start)
+
+
+@pytest.mark.parametrize("name", ["out.txt", "out.tsv", "out.gif", "out.svgz", "archive.tar.gz"])
+def test_an_unknown_output_extension_is_a_usage_error_naming_the_formats(zigzag, tmp_path, name):
+    # -o out.png once wrote CSV into out.png: an extension that names no format is never guessed
+    result = run("convert", str(zigzag), "-o", str(tmp_path / name), code=2)
+    assert f"unknown output extension '{os.path.splitext(name)[1]}'" in result.stderr
+    assert ".csv, .svg, .json, .png" in result.stderr and "--to csv|svg|json|png" in result.stderr
+    assert sorted(os.listdir(tmp_path)) == ["zigzag.csv"]
+
+
+def test_to_names_the_format_of_any_output_name(zigzag, tmp_path):
+    run("convert", str(zigzag), "--to", "csv", "-o", str(tmp_path / "out.txt"))
+    assert (tmp_path / "out.txt").read_bytes().startswith(b"x,y\n")
+
+
+def test_standard_output_defaults_to_csv(zigzag):
+    for output in ((), ("-o", "-")):
+        assert run("convert", str(zigzag), *output).stdout.startswith("x,y\n")
 
 
 @pytest.mark.parametrize(("fmt", "start"), [("csv", b"x,y\n"), ("json", b'{"curves":'), ("svg", b"<?xml")])
@@ -387,15 +406,19 @@ def test_svg_view_box_fits_every_curve_with_a_margin():
             assert x < px < x + width and y < py < y + height
 
 
-def test_svg_without_options_has_no_overlays_and_no_flip(zigzag):
+def test_svg_without_options_has_no_overlays(zigzag):
     root = svg_root(run("convert", str(zigzag), "--to", "svg").stdout_bytes)
     assert not list(root.iter(SVG + "circle"))
     assert len(list(root.iter(SVG + "polyline"))) == 1
+
+
+def test_svg_y_down_has_no_transform(zigzag):
+    root = svg_root(run("convert", str(zigzag), "--to", "svg", "--y-down").stdout_bytes)
     assert all(element.get("transform") is None for element in root.iter())
 
 
 def test_svg_y_up_flips_through_a_transform_and_keeps_the_numbers(zigzag):
-    plain = svg_root(run("convert", str(zigzag), "--to", "svg").stdout_bytes)
+    plain = svg_root(run("convert", str(zigzag), "--to", "svg", "--y-down").stdout_bytes)
     flipped = svg_root(run("convert", str(zigzag), "--to", "svg", "--y-up").stdout_bytes)
     (group,) = [element for element in flipped.iter(SVG + "g") if element.get("transform")]
     assert group.get("transform").startswith("matrix(1 0 0 -1 0 ")

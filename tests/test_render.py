@@ -1,6 +1,7 @@
 """SVG outputs rendered by a real renderer (resvg, from PyPI's resvg-py) and
 checked pixel by pixel (issue 6): the curve's pixels lie along the curve and
-nowhere else, overlays are visible, --y-up flips the picture.
+nowhere else, overlays are visible, --y-up flips the picture (and is the
+default for CSV input, --y-down for SVG input).
 
 Pixel positions of the samples are projected from the viewBox with the
 SVG specification's mapping (preserveAspectRatio xMidYMid meet), not taken
@@ -79,7 +80,7 @@ def distance_to(mask: np.ndarray, targets: np.ndarray) -> np.ndarray:
 def test_rendered_curve_pixels_lie_along_the_curve_and_nowhere_else(style):
     svg = convert("--to", "svg", "--svg-style", style, "--stroke", "black", *SIZE)
     image = render(svg)
-    curve = to_pixels(svg, samples("-n", "200"))  # dense: well under a pixel apart
+    curve = to_pixels(svg, samples("-n", "200"), y_up=True)  # dense: well under a pixel apart; CSV: y up
     ink = dark(image)
     assert ink.sum() > 300
     assert distance_to(ink, curve).max() < 2.5  # no dark pixel away from the curve
@@ -96,7 +97,7 @@ def test_rendered_control_points_are_visible_with_show_points():
     off_curve = np.array([[1, 3], [3, 4], [5, 1]], dtype=float)
     for svg, visible in ((convert(*args), False), (convert(*args, "--show", "points"), True)):
         ink = dark(render(svg))
-        for column, row in to_pixels(svg, off_curve).astype(int):
+        for column, row in to_pixels(svg, off_curve, y_up=True).astype(int):
             assert ink[row - 1 : row + 2, column - 1 : column + 2].all() == visible
             assert ink[row - 1 : row + 2, column - 1 : column + 2].any() == visible
 
@@ -110,12 +111,13 @@ def test_rendered_curvature_comb_is_visible():
 
 def test_rendered_y_up_flips_the_picture():
     args = ("--to", "svg", "--stroke", "black", *SIZE)
-    down, up = dark(render(convert(*args))), dark(render(convert(*args, "--y-up")))
+    down, up = dark(render(convert(*args, "--y-down"))), dark(render(convert(*args, "--y-up")))
     assert not np.array_equal(down, up)
+    assert np.array_equal(dark(render(convert(*args))), up)  # CSV input: y up unless told
     mirrored = np.flipud(down)
     assert (mirrored ^ up).sum() < 0.05 * up.sum()  # the same picture upside down, up to anti-aliasing (1 % here)
-    # the first point (0, 0), the lowest y, is at the top without --y-up and at the bottom with it
-    svg = convert(*args)
+    # the first point (0, 0), the lowest y, is at the top with --y-down and at the bottom with --y-up
+    svg = convert(*args, "--y-down")
     (column, row), = to_pixels(svg, np.array([[0.0, 0.0]])).astype(int)
     (_, flipped_row), = to_pixels(svg, np.array([[0.0, 0.0]]), y_up=True).astype(int)
     assert row < 150 < flipped_row

@@ -313,7 +313,8 @@ def test_svg_from_option_overrides_the_extension(tmp_path):
 def test_svg_output_read_back_gives_the_sampled_curves_and_not_the_overlays(tmp_path):
     drawing, table = tmp_path / "star.svg", tmp_path / "star.csv"
     star = str(ROOT / "samples" / "star.csv")
-    run("convert", star, "--type", "bspline", "-n", "4", "--show", "control,points", "-o", str(drawing))
+    # drawn as the numbers are (y down): a y-up drawing reads back flipped, as drawn
+    run("convert", star, "--type", "bspline", "-n", "4", "--show", "control,points", "--y-down", "-o", str(drawing))
     run("convert", star, "--type", "bspline", "-n", "4", "-o", str(table))
     back = read_curves(str(drawing))
     (sampled,) = read_curves(str(table))

@@ -62,7 +62,8 @@ def de_casteljau(control: np.ndarray, u: float) -> np.ndarray:
 
 
 def curve_elements(root):
-    return root.find(f"{SVG}g[@class='curves']")
+    """The curves' layer (inside the y-up flip group, where there is one)."""
+    return root.find(f".//{SVG}g[@class='curves']")
 
 
 def group(root, name: str):
@@ -202,7 +203,8 @@ def test_every_overlay_has_its_own_group_with_a_class():
 
 def test_no_overlay_without_show():
     root = svg_of()
-    assert [element.get("class") for element in root.iter(f"{SVG}g")] == ["curves"]
+    # (the flip group of y up has no class)
+    assert [element.get("class") for element in root.iter(f"{SVG}g") if element.get("class")] == ["curves"]
 
 
 # ---------------------------------------------------------------- curvature comb

@@ -13,15 +13,12 @@ import click
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import curve_options, explicit_settings, sampling_options, svg_options
 from spline_cli.cli.params import EXIT_DATA, FieldList, catch_termination, exit_codes, say, warner
-from spline_cli.common.names import CHUNK_SEGMENTS, MAX_SAMPLES, OUTPUT_FORMATS
+from spline_cli.common.names import CHUNK_SEGMENTS, CONVERT_FORMATS, DRAWING_FORMATS, MAX_SAMPLES, output_format_of
 from spline_cli.common.registry import TYPES
 
 if TYPE_CHECKING:  # numpy: imported once a command runs
     from spline_cli.pipeline.convert import ConvertOptions
     from spline_cli.pipeline.progress import NoProgress
-
-OUTPUT_EXTENSIONS = {".csv": "csv", ".svg": "svg", ".json": "json"}
-
 
 def _type_lines() -> str:
     """The curve types' lines of convert --help, from the registry."""
@@ -61,8 +58,9 @@ Options given on the command line win over a JSON curve's own options.
 @click.command(help=CONVERT_HELP, epilog=EXAMPLES["convert"])
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
-@click.option("--to", "output_format", type=click.Choice(OUTPUT_FORMATS),
-              help="Output format (default: from -o's extension, else csv).")
+@click.option("--to", "output_format", type=click.Choice(CONVERT_FORMATS),
+              help="Output format (default: from -o's extension, .csv .svg .json .png; csv for stdout and a name"
+                   " without an extension; any other extension is refused).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
               help="Output file; '-' or none is standard output.")
 @click.option("--out-dir", type=click.Path(file_okay=False),
@@ -93,6 +91,7 @@ def convert(ctx: click.Context, inputs, settings, input_format, output_format, o
     explicit = explicit_settings(ctx)
     inputs = list(inputs) or ["-"]
     fmt, targets = _check_options(inputs, output, out_dir, output_format, sampling, fields, explicit)
+    _check_drawing(fmt, svg, targets is None and output in (None, "-"))
     with exit_codes(debug):
         from spline_cli.pipeline.convert import ConvertOptions
         from spline_cli.pipeline.progress import reporter, wanted
@@ -121,7 +120,10 @@ def _check_options(inputs: list[str], output: str | None, out_dir: str | None, o
         fmt = output_format or "csv"
         return fmt, _batch_targets(inputs, out_dir, fmt)
     _check_not_an_input(output, inputs)
-    fmt = output_format or OUTPUT_EXTENSIONS.get(os.path.splitext(output or "")[1].lower(), "csv")
+    try:
+        fmt = output_format or output_format_of(output)
+    except ValueError as error:
+        raise click.UsageError(f"{error}; or say --to {'|'.join(CONVERT_FORMATS)}") from None
     _check_fields_format(fields, fmt)
     return fmt, None
 
@@ -138,8 +140,20 @@ def _check_sampling(spacing: float | None, tolerance: float | None, explicit: fr
 
 
 def _check_fields_format(fields: tuple[str, ...] | None, fmt: str | None) -> None:
-    if fields is not None and fmt == "svg":
-        raise click.UsageError("--fields applies to CSV and JSON output, not SVG")
+    if fields is not None and fmt in DRAWING_FORMATS:
+        raise click.UsageError(f"--fields applies to CSV and JSON output, not {fmt.upper()}")
+
+
+def _check_drawing(fmt: str, svg: dict, on_stdout: bool) -> None:
+    """The drawing options that cannot go together, and no PNG onto a terminal."""
+    if svg["aspect"] == "fill" and fmt in DRAWING_FORMATS:
+        if svg["width"] is None or svg["height"] is None:
+            raise click.UsageError("--aspect fill needs both --width and --height (the size to fill)")
+        if "curvature" in svg["show"]:
+            raise click.UsageError("--show curvature needs --aspect equal: unequal x and y scales change the"
+                                   " curvature that a picture shows")
+    if fmt == "png" and on_stdout and sys.stdout is not None and sys.stdout.isatty():
+        raise click.UsageError("refusing to write PNG to a terminal: use -o FILE.png or redirect the output")
 
 
 def _check_not_an_input(output: str | None, inputs: list[str]) -> None:

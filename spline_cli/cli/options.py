@@ -4,9 +4,10 @@ command the group's values as one dict (no numpy here):
     curve_options     -t/--type, --tension, --alpha, -e/--ends, -n/--samples
                       as ``settings`` (ConvertOptions.settings), and --from
                       as ``input_format``; convert and info
-    svg_options       --y-up, --show, --svg-style, --stroke, --stroke-width,
-                      --width, --height, --background as ``svg`` (the fields
-                      of writers.sampled.SvgOptions); convert
+    svg_options       --y-up/--y-down, --aspect, --show, --svg-style, --stroke,
+                      --stroke-width, --width, --height, --background as
+                      ``svg`` (the fields of writers.sampled.SvgOptions);
+                      convert (SVG and PNG output)
     sampling_options  --spacing, --tolerance as ``sampling`` (the fields of
                       ConvertOptions); convert
 
@@ -22,7 +23,7 @@ from typing import Any, TypeVar
 import click
 
 from spline_cli.cli.params import Colour, FiniteFloat, ShowList
-from spline_cli.common.names import DEFAULTS, END_POLICIES, INPUT_FORMATS, SVG_STYLES
+from spline_cli.common.names import ASPECTS, DEFAULTS, END_POLICIES, INPUT_FORMATS, SVG_STYLES
 from spline_cli.common.registry import CURVE_TYPES
 
 Command = TypeVar("Command", bound=Callable[..., Any])
@@ -78,25 +79,32 @@ def explicit_settings(ctx: click.Context) -> frozenset[str]:
 
 
 svg_options = option_group("svg", {
-    "y_up": click.option("--y-up", is_flag=True, help="SVG: draw with y pointing up (a transform, the numbers stay)."),
+    "y_up": click.option("--y-up/--y-down", "y_up", default=None,
+                         help="SVG/PNG: draw with y pointing up or down (a transform, the numbers stay; default: down"
+                              " for SVG input, up for CSV, JSON and GeoJSON; both kinds in one drawing: up)."),
+    "aspect": click.option("--aspect", type=click.Choice(ASPECTS), default="equal", show_default=True,
+                           help="SVG/PNG: equal x and y scales (maps, shapes), or fill --width x --height, each"
+                                " axis scaled on its own (charts; the SVG's numbers are then pixels)."),
     "show": click.option("--show", type=ShowList(), default="", metavar="control,points,tangents,joints,curvature",
-                         help="SVG: overlay the control polygon, the control points, the tangent at each joint"
+                         help="SVG/PNG: overlay the control polygon, the control points, the tangent at each joint"
                               " (arrows), the joints, and/or a curvature comb (the CAD fairness picture),"
                               " comma-separated."),
     "style": click.option("--svg-style", "style", type=click.Choice(SVG_STYLES), default="polyline",
                           show_default=True,
-                          help="SVG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
+                          help="SVG/PNG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
                                " (polynomial curves, not piecewise cubic, stay polylines)."),
-    "stroke": click.option("--stroke", type=Colour(), help="SVG: one colour for every curve (default: a distinct"
+    "stroke": click.option("--stroke", type=Colour(), help="SVG/PNG: one colour for every curve (default: a distinct"
                            " colour each); #rgb, #rrggbb, rgb(r,g,b) or a name."),
-    "stroke_width": click.option("--stroke-width", type=FiniteFloat(0.0), help="SVG: curve line width in user units"
-                                 " (the data's units; default: the drawing's extent / 300)."),
+    "stroke_width": click.option("--stroke-width", type=FiniteFloat(0.0),
+                                 help="SVG/PNG: curve line width in user units (the data's units, pixels with"
+                                      " --aspect fill; default: the drawing's extent / 300)."),
     "width": click.option("--width", type=click.IntRange(min=1),
-                          help="SVG: width in pixels (default: 800 for the longer side)."),
-    "height": click.option("--height", type=click.IntRange(min=1), help="SVG: height in pixels; with --width the"
-                           " view box is widened about its centre to fill exactly that size."),
+                          help="SVG/PNG: width in pixels (default: 800 for the longer side)."),
+    "height": click.option("--height", type=click.IntRange(min=1),
+                           help="SVG/PNG: height in pixels; with --width the view box is widened about its centre"
+                                " to fill exactly that size."),
     "background": click.option("--background", type=Colour(),
-                               help="SVG: fill the view box with this colour (default: transparent)."),
+                               help="SVG/PNG: fill the view box with this colour (default: transparent)."),
 })
 
 sampling_options = option_group("sampling", {

@@ -5,6 +5,7 @@ choices, and the library checks JSON per-curve options against the same
 tuples.  The curve types are in spline_cli.common.registry.
 """
 
+import os
 from types import MappingProxyType
 
 #: The defaults of the curve settings (-t/--type, -e/--ends, --tension,
@@ -23,12 +24,43 @@ CONTINUITY_TOLERANCE = 1e-9
 
 END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 INPUT_FORMATS = ("csv", "json", "svg", "geojson")
+#: The formats spline-cli writes as text (and diff reads back).
 OUTPUT_FORMATS = ("csv", "svg", "json")
+#: Everything convert and spline_cli.write can write: the text formats and
+#: the SVG drawing rendered to PNG (writers/png.py).
+CONVERT_FORMATS = (*OUTPUT_FORMATS, "png")
+#: The formats that are drawings (the --y-up/--y-down, --aspect, --show ... options apply).
+DRAWING_FORMATS = ("svg", "png")
+#: The output format each file extension of -o names (case-insensitive).
+OUTPUT_EXTENSIONS = {f".{fmt}": fmt for fmt in CONVERT_FORMATS}
+#: Input formats whose y axis points down (screen coordinates): a drawing
+#: of them follows suit unless --y-up says otherwise (docs/reference.md section 6).
+Y_DOWN_FORMATS = ("svg",)
+#: How a drawing is scaled into --width x --height: equal x and y scales
+#: (maps, shapes), or each axis filling its side (charts).
+ASPECTS = ("equal", "fill")
 OVERLAYS = ("control", "points", "tangents", "joints", "curvature")
 SVG_STYLES = ("polyline", "path")
 
 #: The first three coordinate names; the fourth and later are x4, x5, ...
 COORDINATE_NAMES = ("x", "y", "z")
+
+
+def output_format_of(path: str | None) -> str:
+    """The output format an output path names: csv for standard output
+    (None or ``-``) and for a name without an extension (``-o /dev/null``,
+    a named pipe), else the format of its extension.  Any other extension is
+    a ValueError naming the formats: ``-o out.png`` never means CSV."""
+    if path is None or path == "-":
+        return "csv"
+    extension = os.path.splitext(path)[1]
+    if not extension:
+        return "csv"
+    fmt = OUTPUT_EXTENSIONS.get(extension.lower())
+    if fmt is None:
+        raise ValueError(f"{path}: unknown output extension {extension!r} (the formats are"
+                         f" {', '.join(OUTPUT_EXTENSIONS)})")
+    return fmt
 
 
 def coordinate_names(dims: int) -> list[str]:

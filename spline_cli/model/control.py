@@ -17,7 +17,10 @@ class ControlCurve:
     or None when the input names none (the writer then uses the position).
     options: per-curve options from JSON (type, tension, alpha, ends, samples).
     source: the file name for messages (``<stdin>`` for standard input);
-    line: the input line where the curve starts, when there is one.
+    line: the input line where the curve starts, when there is one;
+    input_format: the format it was read as (csv, json, svg, geojson; a
+    GeoJSON object in a .json file is json), None when not read from an input
+    (an SVG drawing's y axis points down: common.names.Y_DOWN_FORMATS).
     """
 
     points: np.ndarray
@@ -26,6 +29,7 @@ class ControlCurve:
     options: dict[str, Any] = field(default_factory=dict)
     source: str = "<input>"
     line: int | None = None
+    input_format: str | None = None
 
     @property
     def dims(self) -> int:

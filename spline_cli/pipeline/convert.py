@@ -3,7 +3,7 @@
     read (csv | json)  ->  ControlCurve
     build (type, ends) ->  PiecewiseCubic / BarycentricPolynomial
     sample (N)         ->  SampledCurve
-    write (csv | svg | json), atomically
+    write (csv | svg | json | png), atomically
 
 Options given explicitly on the command line win over a JSON curve's own
 options, which win over the defaults.
@@ -19,7 +19,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import DEFAULTS, MAX_SAMPLES
+from spline_cli.common.names import DEFAULTS, DRAWING_FORMATS, MAX_SAMPLES, Y_DOWN_FORMATS
 from spline_cli.curves.plan import CurveSpec, plan
 from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
 from spline_cli.curves.settings import resolve as resolve_settings
@@ -29,7 +29,7 @@ from spline_cli.readers.files import read_curves
 from spline_cli.sampling.uniform import CHUNK_SEGMENTS, check_sample_count, sample_blocks
 from spline_cli.writers.csv import write_csv
 from spline_cli.writers.json import write_json
-from spline_cli.writers.sampled import SampledCurve, SvgOptions
+from spline_cli.writers.sampled import SampledCurve, SvgOptions, mixed_orientations
 from spline_cli.writers.svg import write_svg
 
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
@@ -122,7 +122,8 @@ def sample_curves(
             raise error.located(curve.source, curve.line) from None
         label = curve.curve_id if curve.curve_id is not None else index
         sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, spec.ends == "closed", total,
-                                    plan=curve_plan, samples_per_segment=samples))
+                                    plan=curve_plan, samples_per_segment=samples,
+                                    y_down=curve.input_format in Y_DOWN_FORMATS))
     dims = {curve.dims for curve in sampled}
     if len(dims) > 1:
         raise DataError(
@@ -179,13 +180,19 @@ def _locate(curve: ControlCurve, context: str, factory):
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
-    """Write the sampled curves in format ``fmt`` (csv, json or svg) with the options' precision."""
-    if fmt == "svg":
+    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with the options' precision."""
+    if fmt in DRAWING_FORMATS:
         if options.fields is not None:
             raise ValueError("--fields applies to CSV and JSON output")
         from dataclasses import replace
 
-        write_svg(stream, sampled, replace(options.svg, precision=options.precision))
+        svg_options = replace(options.svg, precision=options.precision)
+        if fmt == "png":
+            from spline_cli.writers.png import write_png
+
+            write_png(stream, sampled, svg_options)
+        else:
+            write_svg(stream, sampled, svg_options)
     elif fmt == "csv":
         write_csv(stream, sampled, options.precision, options.fields)
     elif fmt == "json":
@@ -225,6 +232,10 @@ def convert(
     curves = read_all(inputs, input_format, options, warn)
     progress.phase("building curves")
     sampled = sample_curves(curves, options, warn)
+    if fmt in DRAWING_FORMATS and options.svg.y_up is None and mixed_orientations(sampled):
+        downs = sorted({curve.source for curve in curves if curve.input_format in Y_DOWN_FORMATS})
+        warn(f"{', '.join(downs)}: SVG input has y pointing down, the other inputs up: drawing every curve with"
+             " y up (say --y-down to draw the SVG as it was drawn)")
     if progress.active:
         total = sum(curve.count or 0 for curve in sampled)
         progress.phase(f"writing {fmt}", total, "points")

@@ -38,7 +38,7 @@ def read_curves(
             curves = parse_csv_blocks(iter_blocks(source, first), hermite)
         except DataError as error:
             raise error.located(source.name) from None
-        return _marked(curves, source.name)
+        return _marked(curves, source.name, fmt)
 
 
 def parse_bytes(
@@ -62,7 +62,7 @@ def parse_bytes(
             curves = parse_csv_blocks(blocks_of(data), hermite)
     except DataError as error:
         raise error.located(name) from None
-    return _marked(curves, name)
+    return _marked(curves, name, fmt)
 
 
 def parse_json(data: bytes | str, warn: Warn = no_warning) -> list[ControlCurve]:
@@ -80,8 +80,9 @@ def _is_geojson(document: Any) -> bool:
             and shapes.geojson_type(document) in shapes.GEOJSON_TYPES)
 
 
-def _marked(curves: list[ControlCurve], name: str) -> list[ControlCurve]:
-    """The curves, each marked as read from ``name``."""
+def _marked(curves: list[ControlCurve], name: str, fmt: str) -> list[ControlCurve]:
+    """The curves, each marked as read from ``name`` in format ``fmt``."""
     for curve in curves:
         curve.source = name
+        curve.input_format = fmt
     return curves

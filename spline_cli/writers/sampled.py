@@ -30,7 +30,9 @@ class SampledCurve:
     where known (for progress reports only); plan: the curve plan
     (curves.plan) the samples came from, for exact Bézier paths and overlays
     (None: the writer has only the samples); samples_per_segment: N of the
-    S*N+1 rule, where the samples follow it (the curvature comb's density).
+    S*N+1 rule, where the samples follow it (the curvature comb's density);
+    y_down: the coordinates are screen coordinates, y pointing down (read
+    from an SVG drawing), which a drawing follows unless told (drawing_y_up).
     """
 
     label: Any
@@ -41,6 +43,7 @@ class SampledCurve:
     count: int | None = None
     plan: Any = None
     samples_per_segment: int | None = None
+    y_down: bool = False
 
     @property
     def points(self) -> np.ndarray:
@@ -52,7 +55,12 @@ class SampledCurve:
 class SvgOptions:
     """How write_svg draws (the SVG options of ``convert``)."""
 
-    y_up: bool = False
+    #: True: y points up (a flip transform), False: down as in SVG, None: as
+    #: the curves' input has it (drawing_y_up)
+    y_up: bool | None = None
+    #: "equal": one scale for x and y (the numbers are the data); "fill": each
+    #: axis scaled to fill width x height (the numbers are pixels, svg.py)
+    aspect: str = "equal"
     show: tuple[str, ...] = ()
     precision: int | None = None
     pixels: int = 800
@@ -66,6 +74,23 @@ class SvgOptions:
     width: int | None = None
     height: int | None = None
     background: str | None = None
+
+
+def drawing_y_up(curves: Iterable[SampledCurve], y_up: bool | None) -> bool:
+    """Whether a drawing of ``curves`` has y pointing up: ``y_up`` when
+    given (--y-up, --y-down), else up unless every curve has screen
+    coordinates (SVG input is drawn as it was drawn; data from CSV, JSON and
+    GeoJSON, and samples from Python, with y up)."""
+    if y_up is not None:
+        return y_up
+    kinds = [curve.y_down for curve in curves]
+    return not (kinds and all(kinds))
+
+
+def mixed_orientations(curves: Iterable[SampledCurve]) -> bool:
+    """Whether some curves have y pointing down (SVG input) and others up."""
+    kinds = {curve.y_down for curve in curves}
+    return len(kinds) > 1
 
 
 def csv_field(value: Any) -> str:

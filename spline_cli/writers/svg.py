@@ -9,7 +9,9 @@ never held in svgwrite's element tree.  write_svg goes through these steps:
 
     _format_points   every point list into the spool, the view's bounds taken
     _fit_view        the view box, its pixel size and the unit of line widths
-    _skeleton        the document, its background and the --y-up transform
+                     (--aspect fill: _fit_fill, from a first pass that only
+                     measures, then the points are formatted as pixels)
+    _skeleton        the document, its background and the y-up transform
     _add_comb, _add_curves, _add_control_polygon, _add_control_points,
     _add_joints, _add_tangents
                      the layers, bottom to top
@@ -21,7 +23,7 @@ from __future__ import annotations
 import functools
 import io
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
 
@@ -31,7 +33,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULTS
 from spline_cli.writers import overlays
 from spline_cli.writers.numbers import format_number, format_rows, prepare
-from spline_cli.writers.sampled import SampledCurve, SvgOptions
+from spline_cli.writers.sampled import SampledCurve, SvgOptions, drawing_y_up
 
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
@@ -42,14 +44,28 @@ NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions | None = None) -> None:
     """A standalone SVG 1.1 document, one <polyline> per curve carrying the
     curve's own coordinates (or with style "path" a <path> of its exact
-    Bézier segments); the view is fitted only through viewBox (and --y-up
+    Bézier segments); the view is fitted only through viewBox (and y up
     through a transform).  3-D curves are drawn as their x, y projection.
+
+    With ``options.aspect == "fill"`` x and y are scaled apart to fill
+    width x height, and that cannot be left to a transform: it would stretch
+    the strokes, dots and dashes, and resvg (the PNG renderer) ignores
+    ``vector-effect="non-scaling-stroke"``.  The points are then written in
+    pixels, (x - x_left) * width / view width and likewise y, line widths
+    in pixels too.  The curvature comb is refused there (a DataError):
+    unequal scales change the curvature the picture shows.
     """
     options = options or SvgOptions()
-    text = _PointText(options.precision)
-    points = _format_points(text, curves, options)
-    view = _fit_view(text.bounds(), options)
-    drawing, root = _skeleton(view, options)
+    y_up = drawing_y_up(curves, options.y_up)
+    if options.aspect == "fill":
+        view = _fit_fill(_measured_bounds(curves, options), options)
+        text = _PointText(options.precision, view.place)
+        points = _format_points(text, curves, options)
+    else:
+        text = _PointText(options.precision)
+        points = _format_points(text, curves, options)
+        view = _fit_view(text.bounds(), options, y_up)
+    drawing, root = _skeleton(view, options, y_up)
     slots = _Placeholders(curves)
     if points.combs:  # under the curves
         _add_comb(drawing, root, points.combs, slots, view)
@@ -72,12 +88,20 @@ class _PointText:
     """The point lists of an SVG, formatted once ("x,y" a line) into a spool
     (memory while small, then a temporary file) while their bounds are taken
     from the same numbers; the document is written around them afterwards,
-    since its viewBox comes first."""
+    since its viewBox comes first.
 
-    def __init__(self, precision: int | None) -> None:
+    place: None (the numbers are the data's), or the map of (rows, 2) data
+    coordinates to pixels of --aspect fill (_View.place); writing: False
+    for a pass that only takes the bounds (of the data, before place).
+    """
+
+    def __init__(self, precision: int | None, place: Callable[[np.ndarray], np.ndarray] | None = None,
+                 writing: bool = True) -> None:
         import tempfile
 
         self.precision = precision
+        self.place = place
+        self.writing = writing
         self.spool = tempfile.SpooledTemporaryFile(max_size=1 << 23)
         self.spans: list[tuple[int, int]] = []
         self.lows: list[np.ndarray] = []
@@ -86,11 +110,17 @@ class _PointText:
     def add(self, blocks: Iterable[np.ndarray], bounded: bool = True) -> int:
         """Format one point list; returns its index."""
         start = self.spool.tell()
+        if not (self.writing or bounded):
+            blocks = ()
         for block in blocks:
+            if self.place is not None:  # pixels of --aspect fill (the view is known)
+                self.spool.write(format_rows(prepare(self.place(block[:, :2]), self.precision), None, row_end=b"\n"))
+                continue
             xy = prepare(block[:, :2], self.precision)
             if bounded:
                 self._bound(xy)
-            self.spool.write(format_rows(xy, None, row_end=b"\n"))
+            if self.writing:
+                self.spool.write(format_rows(xy, None, row_end=b"\n"))
         end = self.spool.tell()
         self.spans.append((start, max(start, end - 1)))  # without the last newline
         return len(self.spans) - 1
@@ -105,6 +135,8 @@ class _PointText:
     def measure(self, blocks: Iterable[np.ndarray]) -> None:
         """Take the bounds of points drawn in another form (a Bézier path's
         samples, arrow tips) without writing them."""
+        if self.place is not None:  # the view is known already
+            return
         for block in blocks:
             self._bound(prepare(block[:, :2], self.precision))
 
@@ -214,18 +246,24 @@ def _format_combs(text: _PointText, curves: list[SampledCurve]) -> list[tuple[in
 
 @dataclass
 class _View:
-    """box: the viewBox (x, y, width, height); flip: y0 + y1, the --y-up
+    """box: the viewBox (x, y, width, height); flip: y0 + y1, the y-up
     transform's offset; stroke: the unit of line widths (the extent / 300);
-    width, height: the size in pixels."""
+    width, height: the size in pixels; place: None, or with --aspect fill
+    the map of (rows, 2) data coordinates to the pixels written."""
 
     box: tuple[float, float, float, float]
     flip: float
     stroke: float
     width: int
     height: int
+    place: Callable[[np.ndarray], np.ndarray] | None = None
+
+    def written(self, xy: np.ndarray, precision: int | None) -> np.ndarray:
+        """(rows, 2) data coordinates as the numbers the document holds."""
+        return prepare(xy if self.place is None else self.place(xy), precision)
 
 
-def _fit_view(bounds: tuple[float, float, float, float], options: SvgOptions) -> _View:
+def _fit_view(bounds: tuple[float, float, float, float], options: SvgOptions, y_up: bool) -> _View:
     """The view box around what is drawn, with a margin of 5 % of its extent.
 
     --precision rounds the coordinates only: the view, line widths and radii
@@ -239,12 +277,59 @@ def _fit_view(bounds: tuple[float, float, float, float], options: SvgOptions) ->
     box = (x0 - margin, y0 - margin, (x1 - x0) + 2 * margin, (y1 - y0) + 2 * margin)
     if options.width is not None and options.height is not None:
         box = _widen_to_aspect(box, options.width / options.height)
-    if not np.isfinite([*box, y0 + y1 if options.y_up else 0.0]).all():
-        # never "inf" or "null" in a viewBox or transform
-        raise DataError("the drawing is too large for SVG: its view box leaves the range of double precision"
-                        " numbers (use --to csv or --to json)")
+    if not np.isfinite([*box, y0 + y1 if y_up else 0.0]).all():
+        _too_large()
     width, height = _pixel_size(box, options)
     return _View(box, y0 + y1, extent / 300.0, width, height)
+
+
+def _too_large() -> None:
+    # never "inf" or "null" in a viewBox or transform
+    raise DataError("the drawing is too large for SVG: its view box leaves the range of double precision"
+                    " numbers (use --to csv or --to json)")
+
+
+def _measured_bounds(curves: list[SampledCurve], options: SvgOptions) -> tuple[float, float, float, float]:
+    """The bounds of what is drawn, in data coordinates: the first pass of
+    --aspect fill (nothing formatted)."""
+    if "curvature" in options.show:
+        raise DataError("--show curvature needs --aspect equal: unequal x and y scales change the curvature"
+                        " that a picture shows")
+    text = _PointText(None, writing=False)
+    _format_points(text, curves, options)
+    return text.bounds()
+
+
+def _fit_fill(bounds: tuple[float, float, float, float], options: SvgOptions) -> _View:
+    """--aspect fill: the bounds with a margin of 5 % of each axis's own
+    extent, x and y each scaled to fill width x height pixels; the view box
+    is 0 0 width height, and the map to it is (x - left) * (width / view
+    width), (y - top) * (height / view height).  An axis of no extent (a
+    horizontal or vertical line) borrows the other's, so it lies in the middle."""
+    if options.width is None or options.height is None:
+        raise DataError("--aspect fill needs both --width and --height (the size to fill)")
+    x0, y0, x1, y1 = bounds
+    spans = [x1 - x0, y1 - y0]
+    if not np.isfinite(spans).all():
+        _too_large()
+    larger = max(spans)
+    if larger <= 0.0:
+        larger = max(1.0, abs(x0), abs(y0))
+    spans = [span if span > 0.0 else larger for span in spans]
+    left = (x0 + x1) / 2 - spans[0] * 0.55
+    top = (y0 + y1) / 2 - spans[1] * 0.55
+    scale_x, scale_y = options.width / (spans[0] * 1.1), options.height / (spans[1] * 1.1)
+    if not np.isfinite([left, top, scale_x, scale_y]).all() or scale_x == 0.0 or scale_y == 0.0:
+        _too_large()
+    origin, scale = np.array([left, top]), np.array([scale_x, scale_y])
+
+    def place(xy: np.ndarray) -> np.ndarray:
+        with np.errstate(over="ignore", invalid="ignore"):
+            return (np.asarray(xy, dtype=float)[:, :2] - origin) * scale
+
+    width, height = options.width, options.height
+    return _View((0.0, 0.0, float(width), float(height)), float(height), max(width, height) / 330.0, width, height,
+                 place)
 
 
 def _pixel_size(view: tuple[float, ...], options: SvgOptions) -> tuple[int, int]:
@@ -369,9 +454,9 @@ class _Placeholders:
         return token
 
 
-def _skeleton(view: _View, options: SvgOptions) -> tuple[Any, Any]:
+def _skeleton(view: _View, options: SvgOptions, y_up: bool) -> tuple[Any, Any]:
     """(the drawing, the group the layers go into): the document with its
-    size and viewBox, the background, and the --y-up flip."""
+    size and viewBox, the background, and the y-up flip."""
     svgwrite = import_svgwrite()
     fmt = format_number
     drawing = svgwrite.Drawing(size=(f"{view.width}px", f"{view.height}px"), profile="full", debug=False)
@@ -381,7 +466,7 @@ def _skeleton(view: _View, options: SvgOptions) -> tuple[Any, Any]:
         drawing.add(drawing.rect(insert=(fmt(x), fmt(y)), size=(fmt(width), fmt(height)),
                                  class_="background", fill=options.background))
     root = drawing
-    if options.y_up:
+    if y_up:
         root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(view.flip)})")
         drawing.add(root)
     return drawing, root
@@ -457,9 +542,8 @@ def _add_control_points(drawing: Any, root: Any, curves: list[SampledCurve], vie
     group = root.add(drawing.g(class_="control-points", fill="#444444"))
     radius = format_number(view.stroke * 2)
     for curve in curves:
-        for x, y in np.asarray(curve.control)[:, :2]:
-            center = (format_number(x, precision), format_number(y, precision))
-            group.add(drawing.circle(center=center, r=radius))
+        for x, y in view.written(np.asarray(curve.control)[:, :2], precision):
+            group.add(drawing.circle(center=(format_number(x), format_number(y)), r=radius))
 
 
 def _add_joints(drawing: Any, root: Any, curves: list[SampledCurve], view: _View, precision: int | None) -> None:
@@ -472,7 +556,7 @@ def _add_joints(drawing: Any, root: Any, curves: list[SampledCurve], view: _View
         if curve.plan is None:
             continue
         for positions, _ in overlays.joints(curve.plan):
-            for x, y in prepare(positions[:, :2], precision):
+            for x, y in view.written(positions[:, :2], precision):
                 group.add(drawing.rect(insert=(format_number(x - half), format_number(y - half)), size=size))
 
 
@@ -490,8 +574,8 @@ def _add_tangents(drawing: Any, root: Any, curves: list[SampledCurve], view: _Vi
         if curve.plan is None:
             continue
         for positions, tangents in overlays.joints(curve.plan):
-            starts = prepare(positions[:, :2], precision)
-            ends = prepare(positions[:, :2] + tangents[:, :2], precision)
+            starts = view.written(positions[:, :2], precision)
+            ends = view.written(positions[:, :2] + tangents[:, :2], precision)
             for (x, y), (ex, ey) in zip(starts, ends, strict=True):
                 group.add(drawing.line(start=(format_number(x), format_number(y)),
                                        end=(format_number(ex), format_number(ey)), marker_end=arrow.get_funciri()))
