@@ -359,7 +359,7 @@ def test_output_into_a_missing_directory_is_bad_data(workdir):
      (("--precision", "-1"), "--precision"),
      (("--precision", "18"), "--precision"),
      (("--from", "xml"), "'xml' is not one of"),
-     (("--to", "png"), "'png' is not one of"),
+     (("--to", "gif"), "'gif' is not one of"),
      (("--show", "handles"), "unknown overlay 'handles'"),
      (("--max-samples", "0"), "--max-samples")],
 )

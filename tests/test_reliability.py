@@ -166,11 +166,23 @@ def test_svg_of_points_near_the_top_of_double_range_has_a_finite_view():
     assert root.find(f".//{SVG}polyline").get("points").split() == ["0.0,1e+308", "1.0,1.7e+308"]
 
 
-@pytest.mark.parametrize("args", [["--y-up"], []], ids=["y-up", "plain"])
+def test_svg_y_up_near_the_top_of_double_range_flips_about_zero():
+    # y0 + y1, the usual flip's offset, overflows: y -> -y with the view box negated instead
+    result = invoke("convert", "-t", "linear", "--to", "svg", "--y-up", stdin="x,y\n0,1.7e308\n1,1.7e308\n")
+    assert result.exit_code == 0, result.stderr
+    root = etree.fromstring(result.stdout_bytes)
+    x, y, width, height = (float(value) for value in root.get("viewBox").split())
+    assert all(np.isfinite([x, y, width, height]))
+    (group,) = [element for element in root.iter(f"{SVG}g") if element.get("transform")]
+    assert group.get("transform") == "matrix(1 0 0 -1 0 0.0)"
+    for pair in group.find(f".//{SVG}polyline").get("points").split():
+        px, py = (float(value) for value in pair.split(","))
+        assert x <= px <= x + width and y <= -py <= y + height  # drawn inside the view
+
+
+@pytest.mark.parametrize("args", [["--y-up"], ["--y-down"]])
 def test_svg_whose_view_cannot_be_represented_is_a_data_error(workdir, args):
     text = "curve,x,y\na,-1.7e308,0\na,-1.7e308,1\nb,1.7e308,0\nb,1.7e308,1\n"
-    if args:  # y0 + y1 of the flip would overflow
-        text = "x,y\n0,1.7e308\n1,1.7e308\n"
     result = invoke("convert", "-t", "linear", "--to", "svg", *args, "-o", "out.csv", stdin=text)
     assert result.exit_code == 1
     assert result.stderr.startswith("spline-cli: error: the drawing is too large for SVG")

@@ -277,10 +277,14 @@ def _fit_view(bounds: tuple[float, float, float, float], options: SvgOptions, y_
     box = (x0 - margin, y0 - margin, (x1 - x0) + 2 * margin, (y1 - y0) + 2 * margin)
     if options.width is not None and options.height is not None:
         box = _widen_to_aspect(box, options.width / options.height)
-    if not np.isfinite([*box, y0 + y1 if y_up else 0.0]).all():
+    flip = y0 + y1
+    if y_up and not np.isfinite(flip) and np.isfinite(box).all():
+        # near the top of double range y0 + y1 overflows: flip about y = 0 instead, the view box with it
+        box, flip = (box[0], -(box[1] + box[3]), box[2], box[3]), 0.0
+    if not np.isfinite([*box, flip if y_up else 0.0]).all():
         _too_large()
     width, height = _pixel_size(box, options)
-    return _View(box, y0 + y1, extent / 300.0, width, height)
+    return _View(box, flip, extent / 300.0, width, height)
 
 
 def _too_large() -> None:
