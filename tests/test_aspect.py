@@ -164,6 +164,18 @@ def test_fill_of_a_flat_series_draws_it_across_the_middle():
     np.testing.assert_allclose(pixels, [[1200 / 22, 150], [1200 - 1200 / 22, 150]], rtol=1e-12)
 
 
+def test_fill_keeps_the_detail_of_data_far_from_zero():
+    # measured from the data's own lowest value: 0.5 on top of 1e15 still spans the canvas
+    svg = run("--to", "svg", "-t", "linear", "-n", "1", "--aspect", "fill", "--width", "100", "--height", "50",
+              "--y-down", stdin="0,1e15\n1,1000000000000000.5\n2,1e15\n").stdout_bytes
+    np.testing.assert_allclose(points_of(svg), [[100 / 22, 50 / 22], [50, 50 - 50 / 22], [100 - 100 / 22, 50 / 22]],
+                               rtol=1e-12)
+    # and a flat line at the top of double range lies across the middle
+    svg = run("--to", "svg", "-t", "linear", "-n", "1", "--aspect", "fill", "--width", "100", "--height", "50",
+              stdin="0,1.7e308\n1,1.7e308\n").stdout_bytes
+    np.testing.assert_allclose(points_of(svg)[:, 1], [25, 25], rtol=1e-12)
+
+
 @pytest.mark.parametrize("size", [(), ("--width", "300"), ("--height", "300")], ids=["none", "width", "height"])
 def test_fill_needs_both_width_and_height(size):
     result = run("--to", "svg", "--aspect", "fill", *size, code=2)

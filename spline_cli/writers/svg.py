@@ -307,29 +307,31 @@ def _measured_bounds(curves: list[SampledCurve], options: SvgOptions) -> tuple[f
 def _fit_fill(bounds: tuple[float, float, float, float], options: SvgOptions) -> _View:
     """--aspect fill: the bounds with a margin of 5 % of each axis's own
     extent, x and y each scaled to fill width x height pixels; the view box
-    is 0 0 width height, and the map to it is (x - left) * (width / view
-    width), (y - top) * (height / view height).  An axis of no extent (a
-    horizontal or vertical line) borrows the other's, so it lies in the middle."""
+    is 0 0 width height.  The map is (x - x0) * scale + pad per axis, with
+    scale = pixels / (1.1 extent) and pad = the margin in pixels: measured
+    from the data's own lowest value, so coordinates near 1e15 keep their
+    detail (a left edge x0 - margin would round it away).  An axis of no
+    extent (a horizontal or vertical line) borrows the other's, so it lies
+    in the middle."""
     if options.width is None or options.height is None:
         raise DataError("--aspect fill needs both --width and --height (the size to fill)")
     x0, y0, x1, y1 = bounds
-    spans = [x1 - x0, y1 - y0]
-    if not np.isfinite(spans).all():
+    extents = [x1 - x0, y1 - y0]
+    if not np.isfinite(extents).all():
         _too_large()
-    larger = max(spans)
+    larger = max(extents)
     if larger <= 0.0:
         larger = max(1.0, abs(x0), abs(y0))
-    spans = [span if span > 0.0 else larger for span in spans]
-    left = (x0 + x1) / 2 - spans[0] * 0.55
-    top = (y0 + y1) / 2 - spans[1] * 0.55
-    scale_x, scale_y = options.width / (spans[0] * 1.1), options.height / (spans[1] * 1.1)
-    if not np.isfinite([left, top, scale_x, scale_y]).all() or scale_x == 0.0 or scale_y == 0.0:
+    spans = [extent * 1.1 if extent > 0.0 else larger * 1.1 for extent in extents]
+    scale = np.array([options.width / spans[0], options.height / spans[1]])
+    pad = np.array([(spans[0] - extents[0]) / 2, (spans[1] - extents[1]) / 2]) * scale
+    if not (np.isfinite(scale).all() and np.isfinite(pad).all() and (scale > 0.0).all()):
         _too_large()
-    origin, scale = np.array([left, top]), np.array([scale_x, scale_y])
+    origin = np.array([x0, y0])
 
     def place(xy: np.ndarray) -> np.ndarray:
         with np.errstate(over="ignore", invalid="ignore"):
-            return (np.asarray(xy, dtype=float)[:, :2] - origin) * scale
+            return (np.asarray(xy, dtype=float)[:, :2] - origin) * scale + pad
 
     width, height = options.width, options.height
     return _View((0.0, 0.0, float(width), float(height)), float(height), max(width, height) / 330.0, width, height,
