@@ -22,6 +22,9 @@ class ControlCurve:
     point_lines: the input line of every point, as runs of consecutive
     lines: (indices of the first point of each run, the line it is on),
     two ascending lists; None where the input has no lines per point.
+    input_format: the format it was read as (csv, json, svg, geojson; a
+    GeoJSON object in a .json file is json), None when not read from an input
+    (an SVG drawing's y axis points down: common.names.Y_DOWN_FORMATS).
     """
 
     points: np.ndarray
@@ -31,6 +34,7 @@ class ControlCurve:
     source: str = "<input>"
     line: int | None = None
     point_lines: tuple[list[int], list[int]] | None = None
+    input_format: str | None = None
 
     @property
     def dims(self) -> int:

@@ -42,7 +42,7 @@ def read_curves(
             curves = parse_csv_blocks(iter_blocks(source, first), hermite, columns)
         except DataError as error:
             raise error.located(source.name) from None
-        return _marked(curves, source.name)
+        return _marked(curves, source.name, fmt)
 
 
 def parse_bytes(
@@ -69,7 +69,7 @@ def parse_bytes(
             curves = parse_csv_blocks(blocks_of(data), hermite, columns)
     except DataError as error:
         raise error.located(name) from None
-    return _marked(curves, name)
+    return _marked(curves, name, fmt)
 
 
 def parse_json(data: bytes | str, warn: Warn = no_warning, columns: ColumnChoice = DEFAULT_COLUMNS,
@@ -105,8 +105,9 @@ def _naming(warn: Warn, name: str) -> Warn:
     return lambda message: warn(f"{name}: {message}")
 
 
-def _marked(curves: list[ControlCurve], name: str) -> list[ControlCurve]:
-    """The curves, each marked as read from ``name``."""
+def _marked(curves: list[ControlCurve], name: str, fmt: str) -> list[ControlCurve]:
+    """The curves, each marked as read from ``name`` in format ``fmt``."""
     for curve in curves:
         curve.source = name
+        curve.input_format = fmt
     return curves
