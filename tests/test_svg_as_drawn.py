@@ -469,7 +469,7 @@ def test_content_of_text_images_and_other_namespaces_is_not_read():
 
 def test_our_own_drawing_reads_back_as_its_curves_without_any_overlay(tmp_path):
     drawing = tmp_path / "all.svg"
-    run("convert", "-", "--type", "bspline", "-n", "4", "--background", "white",
+    run("convert", "-", "--type", "bspline", "-n", "4", "--background", "white", "--y-down",
         "--show", "control,points,tangents,joints,curvature", "-o", str(drawing), stdin=b"0 0\n1 2\n3 1\n4 3\n")
     table = run("convert", "-", "--type", "bspline", "-n", "4", stdin=b"0 0\n1 2\n3 1\n4 3\n")
     (curve,) = parse_bytes(drawing.read_bytes(), "all.svg", "svg")
