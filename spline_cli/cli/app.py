@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 
@@ -35,6 +36,10 @@ def cli() -> None:
 def main() -> None:
     """The console script and ``python -m spline_cli``: the group, with the
     process-wide settings a library must not make (signals, standard output)."""
+    # No output digit goes through BLAS (docs/reference.md section 1), so OpenBLAS's
+    # thread pool is never needed; not starting it saves about 50 ms of every
+    # start-up (numpy reads this when it is imported, later, inside a command).
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     # Die quietly on a closed pipe (`spline-cli ... | head`), like other Unix tools.
     if hasattr(signal, "SIGPIPE"):
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
