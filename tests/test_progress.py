@@ -20,7 +20,8 @@ from pathlib import Path
 
 import pytest
 
-from spline_cli.pipeline.convert import ConvertOptions, convert, convert_batch
+from spline_cli.pipeline.batch import convert_batch
+from spline_cli.pipeline.convert import ConvertOptions, convert
 from spline_cli.pipeline.progress import DELAY, Progress, format_count, format_duration, render, wanted
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")

@@ -20,7 +20,7 @@ from spline_cli.cli.options import (
     sampling_options,
     svg_options,
 )
-from spline_cli.cli.params import EXIT_DATA, FieldList, exit_codes, say, warner
+from spline_cli.cli.params import EXIT_DATA, EXIT_INTERNAL, INTERNAL_HINT, FieldList, exit_codes, say, warner
 from spline_cli.common.names import CHUNK_SEGMENTS, CONVERT_FORMATS, DRAWING_FORMATS, MAX_SAMPLES, output_format_of
 from spline_cli.common.registry import TYPES
 
@@ -114,7 +114,7 @@ def convert(ctx: click.Context, inputs, settings, input_format, columns, output_
         if targets is None:
             _run_single(inputs, output, input_format, fmt, options, warn, progress)
         else:
-            _run_batch(targets, out_dir, input_format, fmt, options, warn, jobs, progress)
+            _run_batch(targets, out_dir, input_format, fmt, options, warn, jobs, progress, debug)
 
 
 def _check_options(inputs: list[str], output: str | None, out_dir: str | None, output_format: str | None,
@@ -199,24 +199,37 @@ def _run_single(inputs: list[str], output: str | None, input_format: str | None,
 
 
 def _run_batch(targets: list[tuple[str, str]], out_dir: str, input_format: str | None, fmt: str,
-               options: ConvertOptions, warn: Callable[[str], None], jobs: int, progress: NoProgress) -> None:
-    """One output per input; a bad input is reported and the rest go on, then the exit status is 1."""
-    from spline_cli.common.errors import DataError
-    from spline_cli.pipeline.convert import available_cores, convert_batch
+               options: ConvertOptions, warn: Callable[[str], None], jobs: int, progress: NoProgress,
+               debug: bool) -> None:
+    """One output per input.  A file that fails, whatever the cause, is
+    reported and the rest go on; then the exit status is 3 if any file met
+    an internal error (a bug, a crashed worker), else 1 if any failed."""
+    from spline_cli.common.errors import DataError, printable
+    from spline_cli.pipeline.batch import available_cores, convert_batch
 
-    failures = 0
+    failures = internal = 0
     with progress:
         try:
             os.makedirs(out_dir, exist_ok=True)
         except OSError as error:
             raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
-        batch = convert_batch(targets, input_format, fmt, options, jobs or available_cores(), progress)
+        batch = convert_batch(targets, input_format, fmt, options, jobs or available_cores(), progress,
+                              stderr=lambda line: say(line, progress))
         with closing(batch):  # a signal stops the workers now, not when the generator is collected
-            for _path, error, messages in batch:
+            for _path, failure, messages in batch:
                 for message in messages:
                     warn(message)
-                if error is not None:
-                    say(f"spline-cli: error: {error}", progress)
-                    failures += 1
+                if failure is None:
+                    continue
+                failures += 1
+                if failure.internal:
+                    internal += 1
+                    if debug and failure.details:
+                        say(failure.details.rstrip("\n"), progress)
+                    say(f"spline-cli: internal error: {printable(failure.message)}{INTERNAL_HINT}", progress)
+                else:
+                    say(f"spline-cli: error: {printable(failure.message)}", progress)
+    if internal:
+        sys.exit(EXIT_INTERNAL)
     if failures:
         sys.exit(EXIT_DATA)

@@ -29,6 +29,8 @@ if TYPE_CHECKING:
     from spline_cli.pipeline.progress import NoProgress
 
 EXIT_DATA, EXIT_INTERNAL = 1, 3
+#: What an internal error's line ends with.
+INTERNAL_HINT = " (please report it; --debug shows the traceback)"
 
 
 class FiniteFloat(click.ParamType):
@@ -185,8 +187,7 @@ def exit_codes(debug: bool) -> Iterator[None]:
 
             traceback.print_exc()
         click.echo(
-            f"spline-cli: internal error: {type(error).__name__}: {printable(str(error))}"
-            " (please report it; --debug shows the traceback)",
+            f"spline-cli: internal error: {type(error).__name__}: {printable(str(error))}{INTERNAL_HINT}",
             err=True,
         )
         sys.exit(EXIT_INTERNAL)
