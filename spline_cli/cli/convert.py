@@ -214,7 +214,7 @@ def _run_batch(targets: list[tuple[str, str]], out_dir: str, input_format: str |
         except OSError as error:
             raise DataError(f"cannot create output directory {out_dir}: {error.strerror or error}") from None
         batch = convert_batch(targets, input_format, fmt, options, jobs or available_cores(), progress,
-                              stderr=lambda line: say(line, progress))
+                              stderr=lambda line: say(printable(line), progress))
         with closing(batch):  # a signal stops the workers now, not when the generator is collected
             for _path, failure, messages in batch:
                 for message in messages:
