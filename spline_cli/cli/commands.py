@@ -14,9 +14,11 @@ from contextlib import ExitStack
 
 import click
 
+from spline_cli.cli.convert import check_distinct_inputs, input_identity
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import column_choice, column_options, curve_options, explicit_settings
 from spline_cli.cli.params import FiniteFloat, exit_codes, warner
+from spline_cli.common.errors import printable
 from spline_cli.common.names import CONTINUITY_TOLERANCE, INFO_MAX_SAMPLES
 
 EXIT_DIFFERENT = 1
@@ -50,8 +52,7 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet
     column and both values, then the largest deviation; folders end with a
     summary: "D of N files differ, M missing, E extra".
     """
-    if expected == "-" and actual == "-":
-        raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
+    _check_readable_twice(expected, actual)
     folders = _folders(expected, actual, fmt)
     with exit_codes(debug), ExitStack() as opened:
         from spline_cli.analysis.diff import FormatMismatch, diff_files, report_lines
@@ -85,6 +86,20 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet
             different = not comparison.equal
     if different:
         sys.exit(EXIT_DIFFERENT)
+
+
+def _check_readable_twice(expected: str, actual: str) -> None:
+    """diff may compare a file with itself, but not a stream that can be read
+    only once: standard input in any spelling (``-``, /dev/stdin), another
+    open descriptor, a named pipe."""
+    identity = input_identity(expected)
+    if identity is None or identity != input_identity(actual):
+        return
+    if identity == ("descriptor", 0):
+        raise click.UsageError("only one of EXPECTED and ACTUAL can be standard input")
+    if identity[0] == "descriptor" or not identity[3]:
+        raise click.UsageError(f"EXPECTED and ACTUAL are the same stream {printable(actual)!r}: it can be read"
+                               " only once")
 
 
 def _folders(expected: str, actual: str, fmt: str | None) -> bool:
@@ -131,13 +146,15 @@ def info(ctx: click.Context, inputs, settings, input_format, columns, as_json, t
     The curve and input column options are convert's (see spline-cli convert --help).
     """
     choice = column_choice(columns)
+    inputs = list(inputs) or ["-"]
+    check_distinct_inputs(inputs)
     with exit_codes(debug):
         from spline_cli.analysis.info import format_text, inspect_curves, write_json
         from spline_cli.pipeline.convert import ConvertOptions, read_all
 
         options = ConvertOptions(settings=settings, explicit=explicit_settings(ctx), max_samples=max_samples,
                                  columns=choice)
-        curves = read_all(list(inputs) or ["-"], input_format, options, warner(quiet))
+        curves = read_all(inputs, input_format, options, warner(quiet))
         # Every curve is measured (and every error raised) before anything is
         # written; the JSON joints are measured again as they are written.
         reports = inspect_curves(curves, options, tolerance, groups=not as_json)

@@ -4,6 +4,7 @@ for one output or a batch (--out-dir)."""
 from __future__ import annotations
 
 import os
+import stat
 import sys
 from collections.abc import Callable
 from contextlib import closing
@@ -21,6 +22,7 @@ from spline_cli.cli.options import (
     svg_options,
 )
 from spline_cli.cli.params import EXIT_DATA, FieldList, exit_codes, say, warner
+from spline_cli.common.errors import printable
 from spline_cli.common.names import CHUNK_SEGMENTS, CONVERT_FORMATS, DRAWING_FORMATS, MAX_SAMPLES, output_format_of
 from spline_cli.common.registry import TYPES
 
@@ -100,7 +102,7 @@ def convert(ctx: click.Context, inputs, settings, input_format, columns, output_
     choice = column_choice(columns)
     inputs = list(inputs) or ["-"]
     fmt, targets = _check_options(inputs, output, out_dir, output_format, sampling, fields, explicit)
-    _check_drawing(fmt, svg, targets is None and output in (None, "-"))
+    _check_drawing(fmt, svg, targets is None and _goes_to_terminal(output))
     with exit_codes(debug):
         from spline_cli.pipeline.convert import ConvertOptions
         from spline_cli.pipeline.progress import reporter, wanted
@@ -109,7 +111,8 @@ def convert(ctx: click.Context, inputs, settings, input_format, columns, output_
         options = ConvertOptions(settings=settings, explicit=explicit, precision=precision, svg=SvgOptions(**svg),
                                  max_samples=max_samples, chunk_segments=chunk_segments, fields=fields,
                                  columns=choice, **sampling)
-        progress = reporter(wanted(show_progress, quiet, output_on_stdout=targets is None and output in (None, "-")))
+        shown_on = None if targets is not None else _standard_stream_of(output)
+        progress = reporter(wanted(show_progress, quiet, output_on_stdout=shown_on is not None, stdout=shown_on))
         warn = warner(quiet, progress)
         if targets is None:
             _run_single(inputs, output, input_format, fmt, options, warn, progress)
@@ -123,6 +126,7 @@ def _check_options(inputs: list[str], output: str | None, out_dir: str | None, o
     """The usage errors, before anything is read.  Returns the output format
     and, with --out-dir, the (input, output) pairs (else None)."""
     _check_sampling(sampling["spacing"], sampling["tolerance"], explicit)
+    check_distinct_inputs(inputs)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
     _check_fields_format(fields, output_format)
@@ -154,7 +158,7 @@ def _check_fields_format(fields: tuple[str, ...] | None, fmt: str | None) -> Non
         raise click.UsageError(f"--fields applies to CSV and JSON output, not {fmt.upper()}")
 
 
-def _check_drawing(fmt: str, svg: dict, on_stdout: bool) -> None:
+def _check_drawing(fmt: str, svg: dict, on_terminal: bool) -> None:
     """The drawing options that cannot go together, and no PNG onto a terminal."""
     if svg["aspect"] == "fill" and fmt in DRAWING_FORMATS:
         if svg["width"] is None or svg["height"] is None:
@@ -162,8 +166,40 @@ def _check_drawing(fmt: str, svg: dict, on_stdout: bool) -> None:
         if "curvature" in svg["show"]:
             raise click.UsageError("--show curvature needs --aspect equal: unequal x and y scales change the"
                                    " curvature that a picture shows")
-    if fmt == "png" and on_stdout and sys.stdout is not None and sys.stdout.isatty():
+    if fmt == "png" and on_terminal:
         raise click.UsageError("refusing to write PNG to a terminal: use -o FILE.png or redirect the output")
+
+
+def _standard_stream_of(output: str | None) -> object | None:
+    """sys.stdout or sys.stderr when the output is written through it (no
+    -o, ``-o -``, ``-o /dev/stdout``, ``-o /dev/stderr`` and their
+    spellings), else None."""
+    from spline_cli.writers.atomic import open_descriptor
+
+    descriptor = 1 if output is None else open_descriptor(output)
+    return {1: sys.stdout, 2: sys.stderr}.get(descriptor) if descriptor is not None else None
+
+
+def _goes_to_terminal(output: str | None) -> bool:
+    """Whether the output would be written onto a terminal: standard output
+    or a descriptor that is one, or a terminal named by its path (/dev/tty)."""
+    from spline_cli.writers.atomic import open_descriptor
+
+    descriptor = 1 if output is None else open_descriptor(output)
+    if descriptor == 1:
+        return sys.stdout is not None and sys.stdout.isatty()
+    if descriptor is not None:
+        return os.isatty(descriptor)  # False for a descriptor that is not open
+    try:
+        if not stat.S_ISCHR(os.stat(output).st_mode):
+            return False
+        opened = os.open(output, os.O_WRONLY | os.O_NOCTTY | os.O_NONBLOCK)
+    except OSError:
+        return False
+    try:
+        return os.isatty(opened)
+    finally:
+        os.close(opened)
 
 
 def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
@@ -172,6 +208,47 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
     for path in inputs:
         if path != "-" and os.path.exists(path) and os.path.samefile(path, output):
             raise click.UsageError(f"the output {output!r} is also an input: refusing to overwrite it")
+
+
+def input_identity(path: str) -> tuple | None:
+    """What an input is, whatever its spelling: ("descriptor", N) for
+    standard input (``-``, /dev/stdin, /dev/fd/0, ...) and any other open
+    descriptor named by a path, ("file", device, inode, rereadable) for a
+    file or folder (a link, ``./``, a hard link: what it reaches;
+    rereadable: a regular file or a folder, not a pipe or a device that
+    can be read only once), None for a path that
+    cannot be looked at (the reader reports it)."""
+    from spline_cli.writers.atomic import open_descriptor
+
+    descriptor = 0 if path == "-" else open_descriptor(path)
+    if descriptor is not None:
+        return ("descriptor", descriptor)
+    try:
+        status = os.stat(path)
+    except (OSError, ValueError):
+        return None
+    return ("file", status.st_dev, status.st_ino, stat.S_ISREG(status.st_mode) or stat.S_ISDIR(status.st_mode))
+
+
+def check_distinct_inputs(inputs: list[str]) -> None:
+    """A usage error when one input is given twice: standard input in any
+    spelling (it can be read only once), or the same file (it would give
+    its curves twice), before anything is read."""
+    seen: dict[tuple, str] = {}
+    for path in inputs:
+        identity = input_identity(path)
+        if identity is None:
+            continue
+        if identity not in seen:
+            seen[identity] = path
+            continue
+        first = seen[identity]
+        if identity == ("descriptor", 0):
+            spellings = "" if first == path else f" (as {printable(first)!r} and {printable(path)!r})"
+            raise click.UsageError(f"standard input is given twice{spellings}: it can be read only once")
+        if first == path:
+            raise click.UsageError(f"input {printable(path)!r} is given twice")
+        raise click.UsageError(f"inputs {printable(first)!r} and {printable(path)!r} are the same file")
 
 
 def _batch_targets(inputs: list[str], out_dir: str, fmt: str) -> list[tuple[str, str]]:

@@ -10,6 +10,14 @@ files there that a process of this host which no longer exists left
 behind; any other file, a live process's or another host's (a shared
 network folder), is left alone.  ``remove_temporaries`` removes this
 process's own at once, for a batch worker stopped by a signal.
+
+A path that names a descriptor this process already has open
+(``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``, ``/proc/self/fd/N``, or a
+symbolic link to one of them) is not a file to replace: renaming over what
+the link points to would wipe the file the shell redirected into
+(``-o /dev/stdout >> log.csv``).  It is written in place through the
+descriptor itself, as ``-o -`` writes standard output: at the descriptor's
+offset, appending where it was opened to append (``>>``), streamed.
 """
 
 from __future__ import annotations
@@ -109,6 +117,11 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
         with _standard_output() as stream:
             yield stream
         return
+    descriptor = open_descriptor(path)
+    if descriptor is not None:
+        with _descriptor_output(path, descriptor) as stream:
+            yield stream
+        return
     if _is_device_or_pipe(path):
         # -o /dev/null or a named pipe: renaming a file over it would replace
         # the device itself, so it is written in place.
@@ -187,6 +200,119 @@ def _standard_output() -> Iterator[BinaryIO]:
         raise
     except OSError as error:
         raise DataError(f"cannot write to standard output: {error.strerror or error}") from None
+
+
+def open_descriptor(path: str) -> int | None:
+    """The number N of the descriptor that ``path`` names, if it names one
+    of this process's own: ``/dev/fd/N``, ``/proc/self/fd/N``,
+    ``/proc/PID/fd/N`` with PID this process, ``/dev/stdin``,
+    ``/dev/stdout``, ``/dev/stderr``, or a symbolic link (of any depth, in
+    any component) leading to one of them; ``-`` is 1.  Else None.
+
+    The links are followed one at a time and the chain stops at the
+    descriptor's own entry: following that one too (``realpath``) would
+    give the file behind the descriptor, which is exactly what must not be
+    replaced.  Whether N is open is not checked here.
+    """
+    if path == "-":
+        return 1
+    folders = _descriptor_folders()
+    current = os.path.abspath(path)
+    for _ in range(64):  # a chain of links longer than the system's own limit (40) ends the walk
+        parent, name = os.path.split(current)
+        parent = os.path.realpath(parent)
+        if parent in folders and name.isdigit() and name.isascii():
+            return int(name)
+        if parent == "/dev" and name in _STANDARD_NAMES:  # systems where they are devices, not links
+            return _STANDARD_NAMES[name]
+        try:
+            link = os.readlink(os.path.join(parent, name))
+        except OSError:  # not a link (or not there): a path of its own
+            return None
+        current = os.path.normpath(os.path.join(parent, link))
+    return None
+
+
+#: The standard streams' names in /dev.
+_STANDARD_NAMES = {"stdin": 0, "stdout": 1, "stderr": 2}
+
+
+def _descriptor_folders() -> set[str]:
+    """The folders whose entries are this process's descriptors, as realpath
+    spells them now (after a fork, /proc/self is another folder)."""
+    folders = {f"/proc/{os.getpid()}/fd"}
+    for folder in ("/dev/fd", "/proc/self/fd"):
+        if os.path.isdir(folder):
+            folders.add(os.path.realpath(folder))
+    return folders
+
+
+@contextmanager
+def _descriptor_output(path: str, descriptor: int) -> Iterator[BinaryIO]:
+    """A binary stream onto a copy of ``descriptor`` (its offset and
+    O_APPEND are shared): what the shell opened is written in place, never
+    replaced.  Python's own streams on it are flushed first and the copy is
+    flushed at the end, so the bytes keep their order."""
+    if _standard_stream_closed(descriptor):  # started with it closed (`>&-`): /dev/null may hold its number
+        raise DataError(f"cannot write {path}: descriptor {descriptor} is closed")
+    try:
+        flags = _descriptor_flags(descriptor)
+    except OSError:
+        raise DataError(f"cannot write {path}: descriptor {descriptor} is not open") from None
+    if flags is not None and flags & os.O_ACCMODE == os.O_RDONLY:
+        raise DataError(f"cannot write {path}: descriptor {descriptor} is open only for reading")
+    for stream in (sys.stdout, sys.stderr):
+        _flush_if_on(stream, descriptor)
+    try:
+        copy = os.dup(descriptor)
+    except OSError as error:
+        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    try:
+        with os.fdopen(copy, "wb", closefd=True) as stream:
+            yield stream
+            stream.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as error:
+        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+
+
+def _standard_stream_closed(descriptor: int) -> bool:
+    """Whether descriptor 0, 1 or 2 was closed when the program started
+    (Python's stream for it is None, or the command line's guard of
+    standard output says so)."""
+    stream = {0: sys.stdin, 1: sys.stdout, 2: sys.stderr}.get(descriptor, False)
+    if stream is False:
+        return False
+    if stream is None:
+        return True
+    try:
+        stream.fileno()
+    except OSError:
+        return True
+    except (AttributeError, ValueError):  # replaced by something without a descriptor (pytest, notebooks)
+        pass
+    return False
+
+
+def _descriptor_flags(descriptor: int) -> int | None:
+    """The descriptor's status flags (OSError if it is not open); None where
+    fcntl is missing (not POSIX: only whether it is open is checked)."""
+    try:
+        import fcntl
+    except ImportError:
+        os.fstat(descriptor)
+        return None
+    return fcntl.fcntl(descriptor, fcntl.F_GETFL)
+
+
+def _flush_if_on(stream: object, descriptor: int) -> None:
+    """Flush a Python stream (sys.stdout, sys.stderr) that writes to ``descriptor``."""
+    try:
+        if stream is not None and stream.fileno() == descriptor:
+            stream.flush()
+    except (AttributeError, OSError, ValueError):  # replaced (pytest, notebooks) or closed: nothing of ours in it
+        pass
 
 
 def _is_device_or_pipe(path: str) -> bool:
