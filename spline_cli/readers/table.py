@@ -161,7 +161,10 @@ def _split(line: str, delimiter: str | None, number: int) -> list[str]:
         return line.split()
     if '"' not in line:
         return [field.strip() for field in line.split(delimiter)]
-    import csv  # only quoted rows need it
+    fields = _quoted_fields(line, delimiter)
+    if fields is not None:
+        return fields
+    import csv  # rows of other shapes
 
     try:
         return [field.strip() for field in next(csv.reader([line], delimiter=delimiter))]
@@ -179,6 +182,56 @@ def _decimal_point(field: str, delimiter: str | None) -> str:
     return field
 
 
+#: A quoted section of a line (a doubled quote inside it) or a comment sign.
+_QUOTED_OR_COMMENT = re.compile(r'"(?:[^"]|"")*"|#')
+
+
+def _comment_start(line: str) -> int:
+    """Where the line's comment starts (-1: none): the first ``#`` that is not
+    inside a quoted field (a curve id may hold one)."""
+    hash_at = line.find("#")
+    if hash_at < 0 or '"' not in line[:hash_at]:
+        return hash_at
+    for match in _QUOTED_OR_COMMENT.finditer(line):
+        if match.group() == "#":
+            return match.start()
+    return -1
+
+
+class _QuotedEmpty(str):
+    """The text of a quoted empty field ``""``: an empty curve id written on
+    purpose (an unquoted empty one is an error)."""
+
+
+#: One field of a quoted row: spaces, a quoted text or plain text, spaces, then the delimiter or the end.
+_FIELD = {delimiter: re.compile(rf'[ \t]*(?:"([^"]*(?:""[^"]*)*)"[ \t]*|([^"{delimiter}]*))({delimiter}|$)')
+          for delimiter in ",;"}
+
+
+def _quoted_fields(line: str, delimiter: str) -> list[str] | None:
+    """The fields of a row with quotes: a quoted field's text exactly (a
+    curve id keeps its spaces), a plain one stripped; None for a row of
+    another shape (a quote inside a plain field) or a quoted field beyond
+    the csv module's limit, left to the csv module (which says so)."""
+    import csv
+
+    pattern, fields, position, limit = _FIELD[delimiter], [], 0, csv.field_size_limit()
+    while True:
+        match = pattern.match(line, position)
+        if match is None:
+            return None
+        quoted, plain, end = match.groups()
+        if quoted is not None and len(quoted) > limit:
+            return None
+        if quoted is None:
+            fields.append(plain.strip())
+        else:
+            fields.append(quoted.replace('""', '"') if quoted else _QuotedEmpty())
+        if not end:
+            return fields if match.end() == len(line) else None
+        position = match.end()
+
+
 def _content_lines(text: str, first_line: int = 1) -> Iterator[tuple[int, str | None]]:
     """(line number, content or None for a blank line) with comments removed;
     comment-only lines are skipped, blank lines reported as None."""
@@ -190,7 +243,7 @@ def _content_lines(text: str, first_line: int = 1) -> Iterator[tuple[int, str | 
         if not line.strip():
             yield number, None
             continue
-        hash_at = line.find("#")
+        hash_at = _comment_start(line)
         if hash_at >= 0:
             line = line[:hash_at]
             if not line.strip():
@@ -380,7 +433,9 @@ class CsvParser:
         if layout.curve_id is not None:
             key = fields[layout.curve_id]
             if not key:
-                raise DataError("empty curve id", line=number, column=layout.curve_id + 1)
+                if not isinstance(key, _QuotedEmpty):
+                    raise DataError("empty curve id", line=number, column=layout.curve_id + 1)
+                key = ""
         else:
             key = self.block
         group = self._group(key, number)

@@ -29,9 +29,10 @@ def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | Non
     else:
         labelled = fields[0] == "curve"
         columns, header = value_fields(fields), fields
+    # every id is checked (and quoted) before the header is written: a refused one leaves no output
+    prefixes = [(csv_field(curve.label) + ",").encode() if labelled else b"" for curve in curves]
     stream.write((",".join(header) + "\n").encode())
-    for curve in curves:
-        prefix = (csv_field(curve.label) + ",").encode() if labelled else b""
+    for curve, prefix in zip(curves, prefixes, strict=True):
         for block in curve.chunks():
             stream.write(format_columns(block, columns, precision, prefix))
 

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from spline_cli.common.errors import DataError, shown
+
 
 @dataclass
 class SampledCurve:
@@ -93,15 +95,49 @@ def mixed_orientations(curves: Iterable[SampledCurve]) -> bool:
     return len(kinds) > 1
 
 
+#: What makes a curve id a quoted CSV field: the delimiter, the quote, the
+#: comment sign, and every character some reader ends a line at
+#: (str.splitlines: VT, FF, FS, GS, RS, NEL, U+2028, U+2029).
+CSV_QUOTED = frozenset(',"#\t\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029')
+#: What no CSV field of spline-cli's can hold: a line break (a field never
+#: spans lines, docs/reference.md section 5) and NUL (a table is text).
+CSV_UNWRITABLE = frozenset("\n\r\x00")
+
+
 def csv_field(value: Any) -> str:
-    """A curve id as one CSV field: quoted when it holds a comma, a quote,
-    a line break or surrounding spaces."""
+    """A curve id as one CSV field that spline-cli's table reader reads back
+    as the same text: quoted (a quote doubled) when it holds a character of
+    CSV_QUOTED, is empty, or has surrounding spaces; plain ids as they are.
+    An id holding a character of CSV_UNWRITABLE, or a lone surrogate, is a
+    DataError (check_csv_label)."""
     text = str(value)
-    if any(character in text for character in ',"\n\r') or text != text.strip():
+    check_csv_label(text)
+    if not text or text != text.strip() or not CSV_QUOTED.isdisjoint(text):
         return '"' + text.replace('"', '""') + '"'
     return text
 
 
+def check_csv_label(text: str) -> None:
+    """A DataError for a curve id that no CSV field can carry."""
+    if not CSV_UNWRITABLE.isdisjoint(text):
+        raise DataError(f"curve {shown(text)}: a curve id in CSV cannot hold a line break or a NUL character"
+                        " (a CSV row is one line); write JSON (--to json) to keep it")
+    _check_unicode(text)
+
+
 def json_scalar(value: Any) -> bytes:
-    """A curve id (a string or a number) as JSON text, UTF-8."""
-    return json.dumps(value, ensure_ascii=False).encode()
+    """A curve id (a string or a number) as JSON text, UTF-8; U+2028 and
+    U+2029, which JavaScript before ES2019 reads as line ends inside a
+    string, escaped as JSON allows."""
+    if isinstance(value, str):
+        _check_unicode(value)
+    text = json.dumps(value, ensure_ascii=False)
+    return text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029").encode()
+
+
+def _check_unicode(text: str) -> None:
+    """A DataError for text that UTF-8 cannot encode (a lone surrogate)."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise DataError(f"curve {shown(text)}: a curve id must be Unicode text (it holds a lone surrogate)") from None

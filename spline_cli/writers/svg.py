@@ -452,6 +452,8 @@ class _Placeholders:
             marker += "@"
         self.marker = marker
         self.lists: dict[str, int] = {}  # token -> point list in the spool
+        #: A CR in a title, written as &#13;: a raw one reads back as LF (XML's end-of-line rule).
+        self.carriage_return = f"{marker}CR{marker}"
 
     def token(self, name: str, index: int) -> str:
         """The placeholder of point list ``index``, written next in the document."""
@@ -482,7 +484,7 @@ def _write_document(stream: BinaryIO, drawing: Any, slots: _Placeholders, text: 
     """The document, each placeholder replaced by its point list."""
     buffer = io.StringIO()
     drawing.write(buffer, pretty=True, indent=1)
-    document = buffer.getvalue()
+    document = buffer.getvalue().replace(slots.carriage_return, "&#13;")
     position = 0
     for token, index in slots.lists.items():
         at = document.index(token, position)
@@ -524,7 +526,7 @@ def _add_curves(drawing: Any, root: Any, curves: list[SampledCurve], points: lis
         else:
             element = polyline(slots.token(f"points-{index}", where), class_="curve", stroke=colour,
                                stroke_width=width)
-        element.set_desc(title=NOT_XML.sub("\ufffd", str(curve.label)))
+        element.set_desc(title=NOT_XML.sub("\ufffd", str(curve.label)).replace("\r", slots.carriage_return))
         layer.add(element)
 
 
