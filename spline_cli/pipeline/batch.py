@@ -33,6 +33,7 @@ from typing import Any
 from spline_cli.common.errors import DataError, printable
 from spline_cli.pipeline.convert import ConvertOptions, convert
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress
+from spline_cli.writers.atomic import open_descriptor
 
 #: A worker that dies before it begins any file is restarted; this many in a row stop the batch (a bug).
 MAX_FAILED_STARTS = 3
@@ -118,20 +119,30 @@ def convert_batch(
     progress.phase("converting", len(work), "files")
     if not work:
         return
-    pool = _Pool(max(1, min(jobs, len(work))), (input_format, fmt, options), stderr or _to_stderr)
+    # An output that names one of this process's open descriptors (a link to
+    # /dev/stdout in the folder) is written here, in its turn: the workers do
+    # not hold the caller's streams.
+    here = {index for index, (_, target, *_) in enumerate(work) if open_descriptor(target) is not None}
+    elsewhere = len(work) - len(here)
+    pool = _Pool(max(1, min(jobs, elsewhere)), (input_format, fmt, options), stderr or _to_stderr) \
+        if elsewhere else None
     outcomes: dict[int, Outcome] = {}
     try:
-        waiting = deque((index, path, target) for index, (path, target, *_) in enumerate(work))
+        waiting = deque((index, path, target) for index, (path, target, *_) in enumerate(work) if index not in here)
         for index in range(len(work)):
+            if index in here:
+                outcomes[index] = convert_one(work[index])
             while index not in outcomes:
                 pool.assign(waiting)
                 outcomes.update(pool.wait(waiting))
             progress.advance(1)
             yield (work[index][0], *outcomes.pop(index))
     except BaseException:  # a signal, the generator closed early
-        pool.stop()
+        if pool is not None:
+            pool.stop()
         raise
-    pool.close()
+    if pool is not None:
+        pool.close()
 
 
 def _to_stderr(line: str) -> None:
