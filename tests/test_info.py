@@ -562,9 +562,12 @@ def test_a_bad_later_curve_stops_the_report_before_anything_is_written(tmp_path)
 
 @pytest.mark.parametrize("as_json", [False, True])
 def test_info_refuses_a_curve_that_overflows_as_convert_does(as_json):
-    """x runs from 1.7e308 to -1.7e308: its extent is not a double."""
+    """x runs from 1.7e308 to -1.7e308: its extent (and arc length) is not a
+    double.  Its samples are (convert -n writes them, issue 12 item 2); its
+    arc length, which info reports and --spacing needs, is not."""
     data = "1.7e308,0\n-1.7e308,1\n"
-    converted = run("convert", "-", "-t", "linear", stdin=data, code=1)
+    run("convert", "-", "-t", "linear", stdin=data, code=0)
+    converted = run("convert", "-", "-t", "linear", "--spacing", "1", stdin=data, code=1)
     reported = run("info", "-", "-t", "linear", *(["--json"] if as_json else []), stdin=data, code=1)
     assert reported.stdout == ""
     assert "leaves the range of double precision" in converted.stderr

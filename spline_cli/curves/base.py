@@ -252,7 +252,9 @@ class LocalPlan:
         total = self.segment_count
         if self.closed:
             coeffs, _ = self.coefficients(0, 1)
-            return horner(coeffs, np.zeros((1, 1)))[0]
+            start = horner(coeffs, np.zeros((1, 1)))[0]
+            # 0 * c is NaN where c overflows (a linear step from 1.7e308 to -1.7e308): the start is d itself
+            return np.where(np.isfinite(start), start, coeffs[0, 3])
         if self.width == 2:
             return self.padding.rows(self.points, total, total + 1)[0]
         rows = self.padding.rows(self.points, total, total + 3)

@@ -104,26 +104,51 @@ class BarycentricPolynomial(Curve):
         # Translation commutativity: interpolate relative to the first node
         # value, so that huge offsets (1e15 + small wiggles) keep their details.
         origin = values[0]
-        relative = values - origin
+        with np.errstate(over="ignore", invalid="ignore"):
+            relative = values - origin
+        scale = _scale_of_wide_axes(values, relative)
         out = np.empty((t.shape[0], self.dims))
         nodes = self.nodes
         rows_per_block = max(1, block // (nodes.shape[0] * self.dims))
         for start in range(0, t.shape[0], rows_per_block):
             stop = min(t.shape[0], start + rows_per_block)
-            out[start:stop] = self._interpolate(t[start:stop], nodes, values, relative, origin)
+            out[start:stop] = self._interpolate(t[start:stop], nodes, values, relative, origin, scale)
         return out
 
     def _interpolate(
-        self, t: np.ndarray, nodes: np.ndarray, values: np.ndarray, relative: np.ndarray, origin: np.ndarray
+        self, t: np.ndarray, nodes: np.ndarray, values: np.ndarray, relative: np.ndarray, origin: np.ndarray,
+        scale: np.ndarray | None = None,
     ) -> np.ndarray:
         diff = t[:, None] - nodes[None, :]  # (M, m)
         exact = diff == 0.0
         kernel = self.weights[None, :] / np.where(exact, 1.0, diff)
         # Sums over the nodes as a plain reduction (no BLAS): deterministic.
         numer = sequential_sum(kernel[:, :, None] * relative[None, :, :])
-        result = numer / sequential_sum(kernel)[:, None] + origin
+        if scale is None:
+            result = numer / sequential_sum(kernel)[:, None] + origin
+        else:
+            result = (numer / sequential_sum(kernel)[:, None] + origin / scale) * scale
         on_node = exact.any(axis=1)
         if on_node.any():
             rows = np.nonzero(on_node)[0]
             result[rows] = values[np.argmax(exact[rows], axis=1)]
         return result
+
+
+def _scale_of_wide_axes(values: np.ndarray, relative: np.ndarray) -> np.ndarray | None:
+    """Near the top of double range a difference of node values overflows
+    (1.7e308 - -1.7e308) though the polynomial itself may stay finite.  On
+    such an axis ``relative`` (m, dims) is rewritten in place as the
+    differences of the values divided by a power of two that brings them
+    below 2, and that power is returned per axis (1 elsewhere): the value is
+    then (interpolated difference + origin / scale) * scale, finite wherever
+    the polynomial is.  The axes whose differences are finite keep every
+    digit (their scale, 1, changes nothing).  None: no such axis."""
+    wide = ~np.isfinite(relative).all(axis=0)
+    if not wide.any():
+        return None
+    scale = np.ones(values.shape[1])
+    largest = np.max(np.abs(values[:, wide]), axis=0)
+    scale[wide] = np.ldexp(1.0, np.frexp(largest)[1] - 1)  # 2^(e-1) > largest / 2, at most 2^1023
+    relative[:, wide] = values[:, wide] / scale[wide] - values[0, wide] / scale[wide]
+    return scale

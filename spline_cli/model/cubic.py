@@ -5,6 +5,7 @@ implementation of the curve protocol (spline_cli.model.curve)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -56,9 +57,43 @@ class PiecewiseCubic(Curve):
     def evaluate(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
         """P_k(u) (or its derivative with respect to u) at paired arrays of
         segment indices and local parameters: shape (len(u), dims)."""
-        c = self.coeffs[np.asarray(segment)]
+        segment = np.asarray(segment)
+        c = self.coeffs[segment]
         u = np.asarray(u, dtype=float)[:, None]
-        return horner(c, u, derivative)
+        values = horner(c, u, derivative)
+        if derivative == 0 and self._long_steps is not None:
+            rows, axes = np.nonzero(self._long_steps[segment])
+            values[rows, axes] = self._between(segment[rows], axes, u[rows, 0])
+        return values
+
+    @cached_property
+    def _long_steps(self) -> np.ndarray | None:
+        """(segments, dims) True where a coordinate of a segment is a straight
+        step d + c u whose c overflows, though both its ends are finite (a
+        linear piece from 1.7e308 to -1.7e308): there the position is
+        (1 - u) d_k + u d_{k+1} instead, finite wherever the curve is
+        (docs/reference.md section 7).  None when there is no such step (every
+        curve whose coefficients are finite: their digits are unchanged)."""
+        coeffs = self.coeffs
+        if np.isfinite(coeffs).all():
+            return None
+        ends = self._step_ends()
+        with np.errstate(invalid="ignore"):
+            steps = ((coeffs[:, 0] == 0.0) & (coeffs[:, 1] == 0.0) & ~np.isfinite(coeffs[:, 2])
+                     & np.isfinite(coeffs[:, 3]) & np.isfinite(ends))
+        return steps if steps.any() else None
+
+    def _step_ends(self) -> np.ndarray:
+        """P_k(1) of every segment as the curve's continuity gives it exactly:
+        the next segment's d, after the last the end point: (segments, dims)."""
+        return np.concatenate([self.coeffs[1:, 3], np.asarray(self.end_point, dtype=float)[None, :]])
+
+    def _between(self, segment: np.ndarray, axis: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """(1 - u) d_k + u d_{k+1} of one coordinate each: segment, axis and
+        u broadcast together (only + - * in this order: deterministic)."""
+        start = self.coeffs[segment, 3, axis]
+        end = self._step_ends()[segment, axis]
+        return (1.0 - u) * start + u * end
 
     def sample_uniform(self, samples_per_segment: int) -> np.ndarray:
         """Every segment at u = 0, 1/N, ..., (N-1)/N: shape (segments * N, dims),
@@ -69,7 +104,12 @@ class PiecewiseCubic(Curve):
         # segment-major rows.  The same scalar operations as ``horner``.
         flat = np.ascontiguousarray(self.coeffs.transpose(1, 0, 2)).reshape(4, 1, segments * dims)
         values = horner(flat.transpose(1, 0, 2), u[:, None], 0)  # (N, S*D)
-        return values.reshape(samples_per_segment, segments, dims).transpose(1, 0, 2).reshape(-1, dims)
+        values = values.reshape(samples_per_segment, segments, dims).transpose(1, 0, 2).reshape(-1, dims)
+        if self._long_steps is not None:
+            steps, axes = np.nonzero(self._long_steps)
+            rows = steps[:, None] * samples_per_segment + np.arange(samples_per_segment)[None, :]
+            values[rows, axes[:, None]] = self._between(steps[:, None], axes[:, None], u[None, :])
+        return values
 
     def steps(self) -> np.ndarray:
         if self.intervals is not None:
@@ -83,7 +123,12 @@ class PiecewiseCubic(Curve):
                               self.absolute_breaks)
 
     def evaluate_grid(self, segment: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
-        return horner(self.coeffs[segment][:, None], u[..., None], derivative)
+        values = horner(self.coeffs[segment][:, None], u[..., None], derivative)
+        if derivative == 0 and self._long_steps is not None:
+            rows, axes = np.nonzero(self._long_steps[segment])  # segment: (m,), u: (m, q)
+            u = np.broadcast_to(u, values.shape[:2])
+            values[rows, :, axes] = self._between(segment[rows][:, None], axes[:, None], u[rows])
+        return values
 
     def speed_grid(self, segment: np.ndarray, u: np.ndarray) -> np.ndarray:
         """|P_k'(u)| at u of shape (m, q) for segments (m,): (m, q) (see _speed_rows)."""
