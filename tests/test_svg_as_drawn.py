@@ -529,7 +529,8 @@ def test_a_file_name_with_a_newline_stays_on_one_line(tmp_path):
     ("a\nb\rc\td", "a\\nb\\rc\\td"),
     ("\x1b[2J\x07\x7f\x85", "\\x1b[2J\\x07\\x7f\\x85"),
     ("\u202eevil\u2066\u2028", "\\u202eevil\\u2066\\u2028"),
-    ("name\udcff.svg", "name\\udcff.svg"),
+    ("name\udcff.svg", "name\\xff.svg"),  # a byte that is not UTF-8, as the shell spells it (issue 12)
+    ("\ud800\udc41", "\\ud800\\udc41"),  # surrogates no byte escapes to
 ])
 def test_printable_writes_unsafe_characters_as_escapes(text, shown):
     assert printable(text) == shown

@@ -52,7 +52,7 @@ import numpy as np
 
 from spline_cli.analysis.hull import HullCheck, convex_hull_2d, extent, inside_convex_hull
 from spline_cli.common import names
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, encodable
 from spline_cli.common.names import CONTINUITY_TOLERANCE
 from spline_cli.model.control import ControlCurve
 from spline_cli.model.curve import ARC_BLOCK, ArcLength, Curve
@@ -676,7 +676,7 @@ def to_dict(info: CurveInfo) -> dict[str, Any]:
     """The JSON form of one curve's report (see ``spline-cli info --json``),
     without its joints (``write_json`` streams them): ``"joints": []``."""
     result: dict[str, Any] = {
-        "source": info.source,
+        "source": encodable(info.source),  # a name that is not UTF-8: \xff, as messages spell it
         "id": info.label,
         "type": info.curve_type,
         "ends": info.ends,

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.common.names import OUTPUT_FORMATS, coordinate_names
 from spline_cli.readers.jsonin import load_json
 from spline_cli.readers.safexml import parse_xml
@@ -126,7 +126,7 @@ class Output:
 def parse_output(data: bytes, name: str, fmt: str) -> Output:
     """Parse the bytes of an output in format ``fmt``; errors name the file."""
     if fmt not in OUTPUT_FORMATS:
-        raise ValueError(f"unknown output format {fmt!r}")
+        raise ValueError(f"unknown output format {shortened(fmt)}")
     if fmt == "csv":
         return Output(name, fmt, parse_csv_output(data, name))
     try:

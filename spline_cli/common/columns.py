@@ -12,6 +12,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from spline_cli.common.errors import shortened
+
 #: A column as the user names it: a header name (or JSON key), or a column
 #: number counting from 1.  A string of digits is a name when the header has
 #: that name, else a number; an int is always a number.
@@ -38,7 +40,7 @@ class ColumnChoice:
         for option, specs in self.options():
             for spec in specs or ():
                 if isinstance(spec, bool) or not isinstance(spec, (str, int)):
-                    raise ValueError(f"{option}: a column is a name or a number, not {spec!r}")
+                    raise ValueError(f"{option}: a column is a name or a number, not {shortened(spec)}")
                 if isinstance(spec, int) and spec < 1:
                     raise ValueError(f"{option}: column numbers count from 1, got {spec}")
                 if isinstance(spec, str) and not spec.strip():
@@ -81,12 +83,14 @@ def column_list(value: str | Sequence[Spec] | None, option: str, none_allowed: b
             return ()
         items: list[Spec] = [item.strip() for item in value.split(",")]
         if any(not item for item in items):
-            raise ValueError(f"{option}: empty column name in {value!r} (names and numbers are separated by commas)")
+            raise ValueError(f"{option}: empty column name in {shortened(value)} (names and numbers are separated by"
+                             " commas)")
         return tuple(items)
     try:
         items = list(value)
     except TypeError:
-        raise ValueError(f"{option}: expected column names or numbers separated by commas, got {value!r}") from None
+        raise ValueError(f"{option}: expected column names or numbers separated by commas,"
+                         f" got {shortened(value)}") from None
     if none_allowed and items == []:
         return ()
     return tuple(item.strip() if isinstance(item, str) else item for item in items)

@@ -11,24 +11,54 @@ from typing import Any
 #: escape sequence would drive the terminal), the Unicode line and paragraph
 #: separators, the bidirectional overrides that reorder what a reader sees
 #: (CVE-2021-42574, "Trojan Source"), and lone surrogates (file names that
-#: are not UTF-8 reach Python as those, and cannot be encoded for output).
+#: are not UTF-8 reach Python as those, and cannot be encoded for output:
+#: a byte escaped so is shown as the byte, \xff, any other as \udXXX).
 _UNSAFE = re.compile("[\x00-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028-\u202e\u2066-\u2069\ud800-\udfff]")
 _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+
+
+#: Python's surrogateescape (os.fsdecode, sys.argv) turns each byte 0x80-0xff
+#: that is not UTF-8 into the lone surrogate U+DC80-U+DCFF: that byte is
+#: what the name holds, and what a shell shows (\xff in bash's $'...').
+_ESCAPED_BYTES = range(0xDC80, 0xDD00)
 
 
 def _escaped(match: re.Match) -> str:
     character = match.group()
     code = ord(character)
+    if code in _ESCAPED_BYTES:
+        return f"\\x{code - 0xDC00:02x}"
     return _NAMED.get(character) or (f"\\x{code:02x}" if code < 0x100 else f"\\u{code:04x}")
 
 
 def printable(text: str) -> str:
     """``text`` with every unsafe character written as a visible escape
-    (``\\n``, ``\\x1b``, ``\\u202e``, ...), so that whatever an input or a
-    file name holds stays on one line and prints as it is spelled.  Text
+    (``\\n``, ``\\x1b``, ``\\u202e``; a byte of a file name that is not
+    UTF-8 as that byte, ``\\xff``, as a shell's ``$'...'`` spells it), so
+    that whatever an input or a file name holds stays on one line and
+    prints as it is spelled (pasted into ``$'...'``, it is the name).  Text
     already printable is returned unchanged (and escaping twice changes
     nothing more)."""
     return _UNSAFE.sub(_escaped, text)
+
+
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+def encodable(text: str) -> str:
+    """``text`` with only its lone surrogates escaped as ``printable`` does
+    (``\\xff`` for a byte of a file name that is not UTF-8): for JSON,
+    whose encoder refuses them and escapes everything else itself."""
+    return _SURROGATE.sub(_escaped, text)
+
+
+#: In a repr, a surrogate-escaped byte written \udcff (not after an escaped backslash).
+_REPR_BYTE = re.compile(r"(?<!\\)((?:\\\\)*)\\udc([89a-f][0-9a-f])")
+
+
+def _quoted(text: str) -> str:
+    """repr(text), a byte of a file name that is not UTF-8 as the shell spells it: 'c\\xff.csv'."""
+    return _REPR_BYTE.sub(r"\1\\x\2", repr(text))
 
 
 class DataError(Exception):
@@ -65,12 +95,15 @@ class DataError(Exception):
 
 
 
-def shortened(text: str, limit: int = 40) -> str:
+def shortened(text: Any, limit: int = 40) -> str:
     """``repr(text)`` for a message, cut to about ``limit`` characters (a
-    field can be megabytes long): ``'1111...' (140,001 characters)``."""
+    field can be megabytes long): ``'1111...' (140,001 characters)``.  A
+    value that is not a string is ``shown``."""
+    if not isinstance(text, str):
+        return shown(text, limit)
     if len(text) <= limit:
-        return repr(text)
-    return f"{text[: limit - 3]!r}... ({len(text):,} characters)"
+        return _quoted(text)
+    return f"{_quoted(text[: limit - 3])}... ({len(text):,} characters)"
 
 
 def shown(value: Any, limit: int = 80) -> str:
@@ -80,5 +113,5 @@ def shown(value: Any, limit: int = 80) -> str:
     about ``limit`` characters.  No numpy import: told by the type's module."""
     if type(value).__module__ == "numpy" and hasattr(value, "tolist"):
         value = value.tolist()
-    text = repr(value)
+    text = _quoted(value) if isinstance(value, str) else repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."

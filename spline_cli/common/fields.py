@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import re
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 
 #: The names --fields knows, besides the coordinates x, y, z, x4, ... and
 #: their derivatives dx, ..., ddx, ...
@@ -42,12 +42,12 @@ def parse_fields(text: str) -> tuple[str, ...]:
         raise ValueError("expected at least one field name")
     for name in names:
         if not name:
-            raise ValueError(f"empty field name in {text!r}")
+            raise ValueError(f"empty field name in {shortened(text)}")
         if name not in SCALAR_FIELDS and coordinate_index(name) is None:
-            raise ValueError(f"unknown field {name!r} (choose from {', '.join(FIELD_NAMES)})")
+            raise ValueError(f"unknown field {shortened(name)} (choose from {', '.join(FIELD_NAMES)})")
     repeated = sorted({name for name in names if names.count(name) > 1})
     if repeated:
-        raise ValueError(f"field {repeated[0]!r} is given twice")
+        raise ValueError(f"field {shortened(repeated[0])} is given twice")
     if "curve" in names[1:]:
         raise ValueError("curve must be the first field (as the curve column of spline-cli's CSV)")
     return names

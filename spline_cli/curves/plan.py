@@ -10,7 +10,7 @@ import importlib
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.common.names import END_POLICIES, KNOTS
 from spline_cli.common.registry import TYPES, refusal
 from spline_cli.curves.base import CurveSpec, LocalPlan
@@ -30,11 +30,11 @@ def segment_count(curve_type: str, ends: str, points: int, knots: str = "uniform
 def plan(curve: ControlCurve, spec: CurveSpec) -> LocalPlan | PolynomialPlan:
     """Check the curve against the spec and describe how to build it."""
     if spec.curve_type not in TYPES:
-        raise DataError(f"unknown curve type {spec.curve_type!r}")
+        raise DataError(f"unknown curve type {shortened(spec.curve_type)}")
     if spec.ends not in END_POLICIES:
-        raise DataError(f"unknown end policy {spec.ends!r}")
+        raise DataError(f"unknown end policy {shortened(spec.ends)}")
     if spec.knots not in KNOTS:
-        raise DataError(f"unknown knots {spec.knots!r}")
+        raise DataError(f"unknown knots {shortened(spec.knots)}")
     record = TYPES[spec.curve_type]
     refused = refusal(spec.curve_type, spec.ends, spec.knots)
     if refused is not None:  # before the count: more points would not help

@@ -19,7 +19,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.common.columns import ColumnChoice
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.common.names import DEFAULTS, DRAWING_FORMATS, MAX_SAMPLES, Y_DOWN_FORMATS
 from spline_cli.curves.plan import CurveSpec, plan
 from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
@@ -201,7 +201,7 @@ def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, optio
     elif fmt == "json":
         write_json(stream, sampled, options.precision, options.fields)
     else:
-        raise ValueError(f"unknown output format {fmt!r}")
+        raise ValueError(f"unknown output format {shortened(fmt)}")
 
 
 def read_all(

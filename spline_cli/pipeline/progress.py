@@ -23,6 +23,8 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import Any, TextIO
 
+from spline_cli.common.errors import printable
+
 #: Seconds of work before the first line is drawn: short runs stay silent.
 DELAY = 1.0
 #: Seconds between redraws.
@@ -260,7 +262,7 @@ def reporter(enabled: bool) -> NoProgress:
 
 def describe_inputs(inputs: list[str]) -> str:
     """'reading pts.csv (46.3 MB)', 'reading <stdin>', 'reading 3 files (1.2 MB)'."""
-    names = ["<stdin>" if path == "-" else os.path.basename(path) for path in inputs]
+    names = ["<stdin>" if path == "-" else printable(os.path.basename(path)) for path in inputs]
     size = 0
     for path in inputs:
         try:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.model.control import ControlCurve
 from spline_cli.readers.layout import Layout, header_layout, headerless_layout
 from spline_cli.readers.sources import Warn, decode_text, no_warning
@@ -204,7 +204,8 @@ def _record_table(records: list[Any], where: str, layout: Layout, keys: list[str
             if ids is not None:
                 ids.append(_curve_id(record[id_key], f"{where}[{index}]{_key_path(id_key)}"))
         except KeyError as error:
-            raise DataError(f"{where}[{index}]: missing key {error.args[0]!r} (the first record has it)") from None
+            raise DataError(f"{where}[{index}]: missing key {shortened(error.args[0])}"
+                            " (the first record has it)") from None
     table = _number_table(rows, lambda index, position: f"{where}[{index}]{_key_path(wanted[position])}")
     return table, ids
 
@@ -247,7 +248,7 @@ def _json_curve(item: dict, prefix: str, warn: Warn, columns: ColumnChoice) -> C
             )
     for key in item:
         if key not in CURVE_KEYS and key != "curves":
-            warn(f"ignoring unknown key {prefix}{key!r}")
+            warn(f"ignoring unknown key {prefix}{shortened(key)}")
     options = {key: item[key] for key in CURVE_OPTION_KEYS if key in item}
     curve_id = _curve_id(item["id"], prefix + "id") if item.get("id") is not None else None
     return ControlCurve(points=points, tangents=tangents, curve_id=curve_id, options=options)

@@ -14,7 +14,7 @@ import shlex
 from dataclasses import dataclass
 
 from spline_cli.common.columns import ColumnChoice, Spec
-from spline_cli.common.errors import DataError, shortened
+from spline_cli.common.errors import DataError, shortened, shown
 from spline_cli.common.names import COORDINATE_NAMES
 
 TANGENT_NAMES = ("dx", "dy", "dz")
@@ -78,9 +78,12 @@ class _Columns:
             index = self.find_name(spec)
             if index is not None:
                 return index
-            if not spec.isdigit():
+            if not (spec.isascii() and spec.isdigit()):  # not '²', which isdigit() but int() refuses
                 raise DataError(f"{option}: no {self.noun} {_shown(spec, quote=True)} in the {self.what}"
                                 f" (found: {self.listing()})")
+            if len(spec) > 18:  # beyond any table's columns, and int() refuses 4,300 digits
+                raise DataError(f"{option}: column {shortened(spec)} is beyond the {len(self.names)} columns of"
+                                f" the {self.what} ({self.listing()})")
             spec = int(spec)
         if not self.numbers:
             raise DataError(f"{option}: JSON records have no column numbers; choose keys by name"
@@ -90,9 +93,9 @@ class _Columns:
 
 def _numbered(number: int, width: int, option: str, where: str) -> int:
     if number < 1:
-        raise DataError(f"{option}: column numbers count from 1, got {number}")
+        raise DataError(f"{option}: column numbers count from 1, got {shown(number, 40)}")
     if number > width:
-        raise DataError(f"{option}: column {number} is beyond the {width} columns of {where}")
+        raise DataError(f"{option}: column {shown(number, 40)} is beyond the {width} columns of {where}")
     return number - 1
 
 

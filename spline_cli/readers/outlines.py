@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 
 #: Makes the DataError of a message about the attribute being read.
 Fail = Callable[[str], DataError]
@@ -81,7 +81,7 @@ def _numbers(text: str, fail: Fail, what: str, offset: int = 0) -> list[float]:
         values = list(map(float, _NUMBER.findall(text)))
     if not all(map(math.isfinite, values)):
         token = next(token for token in _NUMBER.findall(text) if not math.isfinite(float(token)))
-        raise fail(f"{what}: number out of range for double precision: {token!r}")
+        raise fail(f"{what}: number out of range for double precision: {shortened(token)}")
     return values
 
 

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.model.control import ControlCurve
 from spline_cli.readers import svgtransform
 from spline_cli.readers.jsonin import check_text, json_rows, load_json
@@ -49,7 +49,7 @@ def parse_shapes(data: bytes, fmt: str, warn: Warn) -> list[ControlCurve]:
         return parse_svg(data, warn)
     if fmt == "geojson":
         return parse_geojson(data, warn)
-    raise ValueError(f"unknown shape format {fmt!r}")
+    raise ValueError(f"unknown shape format {shortened(fmt)}")
 
 
 # ---------------------------------------------------------------- GeoJSON

@@ -22,7 +22,7 @@ from typing import Literal
 
 import numpy as np
 
-from spline_cli.common.errors import DataError
+from spline_cli.common.errors import DataError, shortened
 from spline_cli.readers.outlines import NUMBER, Fail, number_list
 
 Affine = tuple[float, float, float, float, float, float]
@@ -129,7 +129,7 @@ def parse_transform(text: str, fail: Fail = _default_fail) -> Affine:
             break
         name = match.group(1)
         if name not in TRANSFORM_ARITY:
-            raise fail(f"transform: unknown function {name!r}")
+            raise fail(f"transform: unknown function {shortened(name)}")
         values = number_list(match.group(2), fail, f"transform {name}()").tolist()
         if len(values) not in TRANSFORM_ARITY[name]:
             counts = " or ".join(str(count) for count in TRANSFORM_ARITY[name])
@@ -217,7 +217,7 @@ def parse_length(text: str | None, fail: Fail, attribute: str, reference: float 
         raise fail(f"{attribute}: unit {match.group(2)!r} is not supported (it depends on fonts or the window);"
                    " use a plain number, px, mm, cm, in, pt, pc or %")
     if not math.isfinite(result):
-        raise fail(f"{attribute}: number out of range for double precision: {number!r}")
+        raise fail(f"{attribute}: number out of range for double precision: {shortened(number)}")
     return result
 
 

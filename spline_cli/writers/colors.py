@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import re
 
+from spline_cli.common.errors import shortened
+
 #: The colour keywords of SVG 1.1 (section 4.4), the same as CSS 3's.
 COLOR_NAMES = frozenset("""
 aliceblue antiquewhite aqua aquamarine azure beige bisque black blanchedalmond blue blueviolet brown
@@ -49,6 +51,6 @@ def parse_color(text: str) -> str:
             return "rgb(" + ",".join(str(int(part.rstrip("%"))) + ("%" if part.endswith("%") else "")
                                       for part in parts) + ")"
     raise ValueError(
-        f"{text!r} is not a colour (use #rgb, #rrggbb, rgb(r,g,b) with 0-255 or 0-100%, or a name such as"
+        f"{shortened(text)} is not a colour (use #rgb, #rrggbb, rgb(r,g,b) with 0-255 or 0-100%, or a name such as"
         " steelblue)"
     )
