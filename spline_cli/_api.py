@@ -39,6 +39,7 @@ from spline_cli.common.names import (
     DRAWING_FORMATS,
     INPUT_FORMATS,
     OVERLAYS,
+    PIXELS_RANGE,
     SVG_STYLES,
     Y_DOWN_FORMATS,
     output_format_of,
@@ -937,6 +938,8 @@ def _svg_options(given: dict[str, Any], fmt: str) -> SvgOptions:
     for name in ("width", "height"):
         if options.get(name) is not None:
             options[name] = _whole(options[name], name)
+            if options[name] > PIXELS_RANGE[1]:
+                raise DataError(f"{name}: at most {PIXELS_RANGE[1]:,} pixels, got {shown(options[name])}")
     if "y_up" in options:
         y_up = options["y_up"]
         if y_up is None or (isinstance(y_up, str) and y_up == "auto"):
@@ -944,9 +947,9 @@ def _svg_options(given: dict[str, Any], fmt: str) -> SvgOptions:
         elif isinstance(y_up, (bool, np.bool_)):
             options["y_up"] = bool(y_up)
         else:
-            raise DataError(f"y_up: expected True, False, None or 'auto', got {y_up!r}")
+            raise DataError(f"y_up: expected True, False, None or 'auto', got {shown(y_up)}")
     if "aspect" in options and options["aspect"] not in ASPECTS:
-        raise DataError(f"aspect: expected one of {', '.join(ASPECTS)}, got {options['aspect']!r}")
+        raise DataError(f"aspect: expected one of {', '.join(ASPECTS)}, got {shown(options['aspect'])}")
     if options.get("aspect") == "fill":
         if options.get("width") is None or options.get("height") is None:
             raise DataError("aspect: 'fill' needs both width and height (the size to fill)")

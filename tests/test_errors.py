@@ -346,13 +346,13 @@ def test_output_into_a_missing_directory_is_bad_data(workdir):
 
 @pytest.mark.parametrize(
     ("args", "fragment"),
-    [(("--samples", "0"), "'-n' / '--samples': 0 is not in the range x>=1"),
+    [(("--samples", "0"), "'-n' / '--samples': 0 is not in the range 1<=x<=1000000000"),
      (("-n", "-3"), "--samples"),
      (("--samples", "many"), "'many' is not a valid integer"),
      (("--tension", "nan"), "'--tension': 'nan' is not a finite number"),
      (("--tension", "inf"), "not a finite number"),
      (("--tension", "tight"), "'tight' is not a number"),
-     (("--alpha", "2"), "'--alpha': '2' is not between 0 and 1"),
+     (("--alpha", "2"), "'--alpha': '2' is not in the range 0<=x<=1."),
      (("--alpha", "nan"), "not a finite number"),
      (("--type", "spiral"), "'spiral' is not one of"),
      (("--ends", "loose"), "'loose' is not one of"),
@@ -465,7 +465,8 @@ def test_out_dir_failure_leaves_that_inputs_existing_output_alone(workdir):
      (["-t", "polynomial", "-e", "closed"], b"0 0\n1 1\n2 0\n", 1,
       "spline-cli: error: <stdin>:1: polynomial cannot be closed: the direct approach has no loop"
       " (use another --ends)"),
-     (["--samples", "0"], b"0 0\n1 1\n", 2, "Error: Invalid value for '-n' / '--samples': 0 is not in the range x>=1."),
+     (["--samples", "0"], b"0 0\n1 1\n", 2,
+      "Error: Invalid value for '-n' / '--samples': 0 is not in the range 1<=x<=1000000000."),
      (["--tension", "nan"], b"0 0\n1 1\n", 2, "Error: Invalid value for '--tension': 'nan' is not a finite number"),
      (["--qqqqqqqq"], b"0 0\n1 1\n", 2, "Error: No such option")],
     ids=["missing-file", "non-numeric", "nan", "json-shape", "too-few", "no-tangents", "polynomial-closed",

@@ -16,8 +16,9 @@ import click
 
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import column_choice, column_options, curve_options, explicit_settings
-from spline_cli.cli.params import FiniteFloat, exit_codes, warner
-from spline_cli.common.names import CONTINUITY_TOLERANCE, INFO_MAX_SAMPLES
+from spline_cli.cli.params import BoundedInt, Choice, FiniteFloat, exit_codes, warner
+from spline_cli.common.errors import printable
+from spline_cli.common.names import CONTINUITY_TOLERANCE, INFO_MAX_SAMPLES, MAX_LISTED_RANGE, MAX_SAMPLES_RANGE
 
 EXIT_DIFFERENT = 1
 
@@ -29,9 +30,9 @@ EXIT_DIFFERENT = 1
               help="Relative tolerance: a value agrees if |actual - expected| <= atol + rtol * |expected|.")
 @click.option("--atol", type=FiniteFloat(0.0), default=0.0, show_default=True,
               help="Absolute tolerance (with both 0, values must be exactly equal).")
-@click.option("--format", "fmt", type=click.Choice(("csv", "json", "svg")),
+@click.option("--format", "fmt", type=Choice(("csv", "json", "svg")),
               help="Format of both files (default: from the extensions, else sniffed; not with folders).")
-@click.option("--max-listed", type=click.IntRange(min=0), default=10, show_default=True,
+@click.option("--max-listed", type=BoundedInt(*MAX_LISTED_RANGE), default=10, show_default=True,
               help="List at most this many differing values (all are counted), per file.")
 @click.option("--ignore-attributes", is_flag=True,
               help="SVG: compare only what is drawn, not the drawing attributes (size, viewBox, stroke,"
@@ -66,7 +67,8 @@ def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet
             if lines and not quiet:
                 if not streams:
                     streams.append(opened.enter_context(atomic_output("-")))
-                streams[0].write("".join(f"{line}\n" for line in lines).encode())
+                # a line quotes file names and ids: printable, as every message (\xff, not \udcff)
+                streams[0].write("".join(f"{printable(line)}\n" for line in lines).encode())
 
         if folders:  # each file reported as it is compared
             summary = FolderSummary()
@@ -99,10 +101,11 @@ def _folders(expected: str, actual: str, fmt: str | None) -> bool:
         return True
     folder, other = (expected, actual) if is_folder[0] else (actual, expected)
     if other == "-":
-        raise click.UsageError(f"cannot compare folder {folder} with standard input")
+        raise click.UsageError(printable(f"cannot compare folder {folder} with standard input"))
     if os.path.exists(other):
-        raise click.UsageError(f"cannot compare folder {folder} with file {other}: give two files or two folders")
-    raise click.UsageError(f"{other}: no such folder to compare with folder {folder}")
+        raise click.UsageError(printable(f"cannot compare folder {folder} with file {other}: give two files or two"
+                                         " folders"))
+    raise click.UsageError(printable(f"{other}: no such folder to compare with folder {folder}"))
 
 
 @click.command(epilog=EXAMPLES["info"])
@@ -110,9 +113,9 @@ def _folders(expected: str, actual: str, fmt: str | None) -> bool:
 @curve_options
 @column_options
 @click.option("--json", "as_json", is_flag=True, help="Write the report as JSON (for machines).")
-@click.option("--tolerance", type=FiniteFloat(0.0), default=CONTINUITY_TOLERANCE, show_default=True,
+@click.option("--tolerance", type=FiniteFloat(0.0, 1.0), default=CONTINUITY_TOLERANCE, show_default=True,
               help="Relative tolerance of the continuity and convex hull verdicts.")
-@click.option("--max-samples", type=click.IntRange(min=1), default=INFO_MAX_SAMPLES, show_default=True,
+@click.option("--max-samples", type=BoundedInt(*MAX_SAMPLES_RANGE), default=INFO_MAX_SAMPLES, show_default=True,
               help="Refuse a B-spline whose convex hull check would take more samples than this.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
 @click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
@@ -145,5 +148,6 @@ def info(ctx: click.Context, inputs, settings, input_format, columns, as_json, t
             write_json(sys.stdout.buffer, reports)
             sys.stdout.buffer.flush()
         else:
-            click.echo("\n".join(format_text(report) for report in reports), nl=False)
+            text = "\n".join(format_text(report) for report in reports)
+            click.echo("\n".join(printable(line) for line in text.split("\n")), nl=False)
 

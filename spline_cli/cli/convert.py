@@ -20,8 +20,18 @@ from spline_cli.cli.options import (
     sampling_options,
     svg_options,
 )
-from spline_cli.cli.params import EXIT_DATA, FieldList, exit_codes, say, warner
-from spline_cli.common.names import CHUNK_SEGMENTS, CONVERT_FORMATS, DRAWING_FORMATS, MAX_SAMPLES, output_format_of
+from spline_cli.cli.params import EXIT_DATA, BoundedInt, Choice, FieldList, exit_codes, say, warner
+from spline_cli.common.errors import shortened
+from spline_cli.common.names import (
+    CHUNK_SEGMENTS,
+    CHUNK_SEGMENTS_RANGE,
+    CONVERT_FORMATS,
+    DRAWING_FORMATS,
+    JOBS_RANGE,
+    MAX_SAMPLES,
+    MAX_SAMPLES_RANGE,
+    output_format_of,
+)
 from spline_cli.common.registry import TYPES
 
 if TYPE_CHECKING:  # numpy: imported once a command runs
@@ -67,16 +77,16 @@ Options given on the command line win over a JSON curve's own options.
 @click.argument("inputs", nargs=-1, type=click.Path(dir_okay=True, allow_dash=True))
 @curve_options
 @column_options
-@click.option("--to", "output_format", type=click.Choice(CONVERT_FORMATS),
+@click.option("--to", "output_format", type=Choice(CONVERT_FORMATS),
               help="Output format (default: from -o's extension, .csv .svg .json .png; csv for stdout and a name"
                    " without an extension; any other extension is refused).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
               help="Output file; '-' or none is standard output.")
 @click.option("--out-dir", type=click.Path(file_okay=False),
               help="Write one output per input into this directory, named after the input.")
-@click.option("-j", "--jobs", type=click.IntRange(min=0), default=0,
+@click.option("-j", "--jobs", type=BoundedInt(*JOBS_RANGE), default=0,
               help="With --out-dir: convert this many files at a time (default 0: one per CPU core).")
-@click.option("--precision", type=click.IntRange(0, 17),
+@click.option("--precision", type=BoundedInt(0, 17),
               help="Round to this many digits after the decimal point (default: exact round trip).")
 @svg_options
 @sampling_options
@@ -84,9 +94,9 @@ Options given on the command line win over a JSON curve's own options.
               help="CSV/JSON: the columns (keys) to write, comma-separated: the parameters, the coordinates,"
                    " derivatives with respect to t, speed, curvature and arc length s (default: the"
                    " coordinates; see the README).")
-@click.option("--max-samples", type=click.IntRange(min=1), default=MAX_SAMPLES, show_default=True,
+@click.option("--max-samples", type=BoundedInt(*MAX_SAMPLES_RANGE), default=MAX_SAMPLES, show_default=True,
               help="Refuse a curve that would give more samples than this.")
-@click.option("--chunk-segments", type=click.IntRange(min=1), default=CHUNK_SEGMENTS, hidden=True,
+@click.option("--chunk-segments", type=BoundedInt(*CHUNK_SEGMENTS_RANGE), default=CHUNK_SEGMENTS, hidden=True,
               help="Segments evaluated and written at a time (output does not depend on it).")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings (nor a progress bar).")
 @click.option("--progress/--no-progress", "show_progress", default=None,
@@ -140,9 +150,6 @@ def _check_options(inputs: list[str], output: str | None, out_dir: str | None, o
 
 def _check_sampling(spacing: float | None, tolerance: float | None, explicit: frozenset[str]) -> None:
     """--samples, --spacing and --tolerance are three ways to sample: one at a time."""
-    for name, value in (("--spacing", spacing), ("--tolerance", tolerance)):
-        if value is not None and value <= 0.0:
-            raise click.BadParameter(f"{value!r} is not > 0", param_hint=f"'{name}'")
     if spacing is not None and tolerance is not None:
         raise click.UsageError("use either --spacing or --tolerance, not both")
     if (spacing is not None or tolerance is not None) and "samples" in explicit:
@@ -171,7 +178,7 @@ def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
         return
     for path in inputs:
         if path != "-" and os.path.exists(path) and os.path.samefile(path, output):
-            raise click.UsageError(f"the output {output!r} is also an input: refusing to overwrite it")
+            raise click.UsageError(f"the output {shortened(output)} is also an input: refusing to overwrite it")
 
 
 def _batch_targets(inputs: list[str], out_dir: str, fmt: str) -> list[tuple[str, str]]:

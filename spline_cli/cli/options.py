@@ -24,9 +24,19 @@ from typing import Any, TypeVar
 
 import click
 
-from spline_cli.cli.params import Colour, ColumnList, FiniteFloat, ShowList
+from spline_cli.cli.params import BoundedInt, Choice, Colour, ColumnList, FiniteFloat, ShowList
 from spline_cli.common.columns import ColumnChoice
-from spline_cli.common.names import ASPECTS, DEFAULTS, END_POLICIES, INPUT_FORMATS, KNOTS, SVG_STYLES
+from spline_cli.common.names import (
+    ASPECTS,
+    DEFAULTS,
+    END_POLICIES,
+    INPUT_FORMATS,
+    KNOTS,
+    PIXELS_RANGE,
+    SAMPLES_RANGE,
+    SVG_STYLES,
+    TENSION_RANGE,
+)
 from spline_cli.common.registry import CURVE_TYPES, TYPES
 
 Command = TypeVar("Command", bound=Callable[..., Any])
@@ -52,24 +62,25 @@ def option_group(keyword: str, options: dict[str, Callable[[Command], Command]])
 
 #: The options that say which curve to build (the settings a JSON curve may also give), shared by convert and info.
 CURVE_SETTINGS = {
-    "type": click.option("-t", "--type", type=click.Choice(CURVE_TYPES), default=DEFAULTS["type"], show_default=True,
+    "type": click.option("-t", "--type", type=Choice(CURVE_TYPES), default=DEFAULTS["type"], show_default=True,
                          help="Curve type (listed in spline-cli convert --help)."),
-    "tension": click.option("--tension", type=FiniteFloat(), default=DEFAULTS["tension"], show_default=True,
+    "tension": click.option("--tension", type=FiniteFloat(*TENSION_RANGE), default=DEFAULTS["tension"],
+                            show_default=True,
                             help="Cardinal tension t: 0 is Catmull-Rom, 1 straight segments, negative loosens."),
     "alpha": click.option("--alpha", type=FiniteFloat(0.0, 1.0), default=DEFAULTS["alpha"], show_default=True,
                           help="Catmull-Rom knot exponent: 0 uniform, 0.5 centripetal, 1 chordal."),
-    "knots": click.option("--knots", type=click.Choice(KNOTS), default=DEFAULTS["knots"], show_default=True,
+    "knots": click.option("--knots", type=Choice(KNOTS), default=DEFAULTS["knots"], show_default=True,
                           help="Where the knots lie: uniform (t = 0, 1, 2, ...), or x, the first coordinate: the"
                                " curve y(x) for data with uneven x ("
                                + ", ".join(name for name, record in TYPES.items() if record.over_x is not None)
                                + ")."),
-    "ends": click.option("-e", "--ends", type=click.Choice(END_POLICIES), default=DEFAULTS["ends"], show_default=True,
+    "ends": click.option("-e", "--ends", type=Choice(END_POLICIES), default=DEFAULTS["ends"], show_default=True,
                          help="End policy (listed in spline-cli convert --help)."),
-    "samples": click.option("-n", "--samples", type=click.IntRange(min=1), default=DEFAULTS["samples"],
+    "samples": click.option("-n", "--samples", type=BoundedInt(*SAMPLES_RANGE), default=DEFAULTS["samples"],
                             show_default=True,
                             help="Samples per segment N: a curve of S segments gives S*N+1 points."),
 }
-INPUT_FORMAT = click.option("--from", "input_format", type=click.Choice(INPUT_FORMATS),
+INPUT_FORMAT = click.option("--from", "input_format", type=Choice(INPUT_FORMATS),
                             help="Input format (default: from the extension, stdin is sniffed).")
 
 
@@ -90,14 +101,14 @@ svg_options = option_group("svg", {
     "y_up": click.option("--y-up/--y-down", "y_up", default=None,
                          help="SVG/PNG: draw with y pointing up or down (a transform, the numbers stay; default: down"
                               " for SVG input, up for CSV, JSON and GeoJSON; both kinds in one drawing: up)."),
-    "aspect": click.option("--aspect", type=click.Choice(ASPECTS), default="equal", show_default=True,
+    "aspect": click.option("--aspect", type=Choice(ASPECTS), default="equal", show_default=True,
                            help="SVG/PNG: equal x and y scales (maps, shapes), or fill --width x --height, each"
                                 " axis scaled on its own (charts; the SVG's numbers are then pixels)."),
     "show": click.option("--show", type=ShowList(), default="", metavar="control,points,tangents,joints,curvature",
                          help="SVG/PNG: overlay the control polygon, the control points, the tangent at each joint"
                               " (arrows), the joints, and/or a curvature comb (the CAD fairness picture),"
                               " comma-separated."),
-    "style": click.option("--svg-style", "style", type=click.Choice(SVG_STYLES), default="polyline",
+    "style": click.option("--svg-style", "style", type=Choice(SVG_STYLES), default="polyline",
                           show_default=True,
                           help="SVG/PNG: a <polyline> of the samples, or a <path> of the exact cubic Bezier segments"
                                " (polynomial curves, not piecewise cubic, stay polylines)."),
@@ -106,9 +117,9 @@ svg_options = option_group("svg", {
     "stroke_width": click.option("--stroke-width", type=FiniteFloat(0.0),
                                  help="SVG/PNG: curve line width in user units (the data's units, pixels with"
                                       " --aspect fill; default: the drawing's extent / 300)."),
-    "width": click.option("--width", type=click.IntRange(min=1),
+    "width": click.option("--width", type=BoundedInt(*PIXELS_RANGE),
                           help="SVG/PNG: width in pixels (default: 800 for the longer side)."),
-    "height": click.option("--height", type=click.IntRange(min=1),
+    "height": click.option("--height", type=BoundedInt(*PIXELS_RANGE),
                            help="SVG/PNG: height in pixels; with --width the view box is widened about its centre"
                                 " to fill exactly that size."),
     "background": click.option("--background", type=Colour(),
@@ -116,10 +127,10 @@ svg_options = option_group("svg", {
 })
 
 sampling_options = option_group("sampling", {
-    "spacing": click.option("--spacing", type=FiniteFloat(0.0), metavar="D",
+    "spacing": click.option("--spacing", type=FiniteFloat(0.0, low_open=True), metavar="D",
                             help="Sample at equal arc-length steps D along the whole curve, ending on its end point"
                                  " (not with -n)."),
-    "tolerance": click.option("--tolerance", type=FiniteFloat(0.0), metavar="E",
+    "tolerance": click.option("--tolerance", type=FiniteFloat(0.0, low_open=True), metavar="E",
                               help="Adaptive sampling: as few points as keep the polyline within E of the curve"
                                    " (not with -n)."),
 })

@@ -10,6 +10,7 @@ from __future__ import annotations
 import errno
 import math
 import os
+import re
 import signal
 import sys
 from collections.abc import Callable, Iterator
@@ -19,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from spline_cli.common.columns import column_list
-from spline_cli.common.errors import DataError, printable
+from spline_cli.common.errors import DataError, printable, shortened, shown
 from spline_cli.common.fields import FIELD_NAMES, parse_fields
 from spline_cli.common.names import OVERLAYS
 
@@ -31,13 +32,70 @@ if TYPE_CHECKING:
 EXIT_DATA, EXIT_INTERNAL = 1, 3
 
 
-class FiniteFloat(click.ParamType):
-    """A float that is not NaN or infinite, optionally within [low, high]."""
+def quoted(value: Any) -> str:
+    """An option value as a usage message quotes it: ``'tight'``, cut to
+    about 40 characters (``'1000...' (401 characters)``): a message stays
+    one short line whatever was typed."""
+    return shortened(value) if isinstance(value, str) else shown(value, 40)
+
+
+class Choice(click.Choice):
+    """click's Choice, quoting a wrong value shortened (``--type`` with 400 digits is one short line)."""
+
+    def get_invalid_choice_message(self, value: Any, ctx: click.Context | None) -> str:
+        return super().get_invalid_choice_message(_Quoted(value), ctx)
+
+
+class _Quoted:
+    """A value whose repr is ``quoted(value)``, for click's ``{value!r}``."""
+
+    def __init__(self, value: Any) -> None:
+        self.value = value
+
+    def __repr__(self) -> str:
+        return quoted(self.value)
+
+
+class BoundedInt(click.IntRange):
+    """A whole number within [low, high], both ends shown in --help
+    (``[1<=x<=1000000]``, click's notation) and in the usage error for a
+    value outside, however many digits it has (no OverflowError later)."""
+
+    def __init__(self, low: int, high: int) -> None:
+        super().__init__(min=low, max=high)
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int) and not isinstance(value, bool):
+            number = value
+        else:
+            text = str(value).strip()
+            if len(text) > 40 and _DIGITS.fullmatch(text):
+                # more digits than any bound: out of range, without asking int() (4,300 digits at most)
+                self.fail(f"{quoted(text)} is not in the range {self._describe_range()}.", param, ctx)
+            try:
+                number = int(text)
+            except ValueError:
+                self.fail(f"{quoted(value)} is not a valid integer.", param, ctx)
+        if not self.min <= number <= self.max:
+            shown_number = str(number) if len(str(number)) <= 40 else quoted(str(value))
+            self.fail(f"{shown_number} is not in the range {self._describe_range()}.", param, ctx)
+        return number
+
+
+_DIGITS = re.compile(r"[+-]?[0-9]+")
+
+
+class FiniteFloat(click.FloatRange):
+    """A float that is not NaN or infinite, within [low, high] (``low_open``:
+    above low); the range shows in --help in click's notation (``[x>0]``,
+    ``[0<=x<=1]``).  Without ``high``, any finite number up to the largest
+    double (1.8e308) is within range; a value written with more digits than
+    that is refused as not finite, as float() would read it as inf."""
 
     name = "float"
 
-    def __init__(self, low: float | None = None, high: float | None = None) -> None:
-        self.low, self.high = low, high
+    def __init__(self, low: float | None = None, high: float | None = None, low_open: bool = False) -> None:
+        super().__init__(min=low, max=high, min_open=low_open)
 
     def convert(self, value, param, ctx):
         if isinstance(value, float):
@@ -45,17 +103,24 @@ class FiniteFloat(click.ParamType):
         else:
             try:
                 number = float(value)
-            except ValueError:
-                self.fail(f"{value!r} is not a number", param, ctx)
+            except (ValueError, TypeError):
+                self.fail(f"{quoted(value)} is not a number", param, ctx)
         if not math.isfinite(number):
-            self.fail(f"{value!r} is not a finite number", param, ctx)
-        if self.low is not None and number < self.low:
-            bound = f"between {self.low:g} and {self.high:g}" if self.high is not None else f">= {self.low:g}"
-            self.fail(f"{value!r} is not {bound}", param, ctx)
-        if self.high is not None and number > self.high:
-            bound = f"between {self.low:g} and {self.high:g}" if self.low is not None else f"<= {self.high:g}"
-            self.fail(f"{value!r} is not {bound}", param, ctx)
+            self.fail(f"{quoted(value)} is not a finite number", param, ctx)
+        below = self.min is not None and (number <= self.min if self.min_open else number < self.min)
+        above = self.max is not None and number > self.max
+        if below or above:
+            self.fail(f"{quoted(value)} is not in the range {self._describe_range()}.", param, ctx)
         return number
+
+    def _describe_range(self) -> str:
+        """click's notation, the bounds as a user types them: ``0<=x<=1``, ``x>0``, ``x>=0``."""
+        if self.min is None and self.max is None:
+            return "finite"
+        low = "" if self.min is None else f"{self.min:g}{'<' if self.min_open else '<='}"
+        if self.max is None:
+            return f"x{'>' if self.min_open else '>='}{self.min:g}"
+        return f"{low}x<={self.max:g}"
 
 
 def complete_list(incomplete: str, names: tuple[str, ...], first_only: tuple[str, ...] = ()) -> list[CompletionItem]:
@@ -83,7 +148,7 @@ class ShowList(click.ParamType):
         names = tuple(name.strip() for name in value.split(",") if name.strip())
         for name in names:
             if name not in self.choices:
-                self.fail(f"unknown overlay {name!r} (choose from {', '.join(self.choices)})", param, ctx)
+                self.fail(f"unknown overlay {shortened(name)} (choose from {', '.join(self.choices)})", param, ctx)
         return names
 
     def shell_complete(self, ctx, param, incomplete):

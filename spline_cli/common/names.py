@@ -8,6 +8,8 @@ tuples.  The curve types are in spline_cli.common.registry.
 import os
 from types import MappingProxyType
 
+from spline_cli.common.errors import shortened
+
 #: The defaults of the curve settings (-t/--type, -e/--ends, --tension,
 #: --alpha, --knots, -n/--samples of convert and info, and of
 #: spline_cli.build), read-only: ``dict(DEFAULTS)`` is a copy to change.
@@ -22,6 +24,21 @@ MAX_SAMPLES = 1_000_000_000
 INFO_MAX_SAMPLES = 100_000_000
 CHUNK_SEGMENTS = 4096
 CONTINUITY_TOLERANCE = 1e-9
+
+#: The ranges (lowest, highest) of the numeric options, both ends included
+#: (docs/reference.md section 8, "Option ranges"); a value outside is a
+#: usage error, exit 2.  -n/--samples and a JSON curve's ``samples`` at most
+#: the default --max-samples; --tension (and a JSON curve's) well past any
+#: useful curve (1 is straight, beyond 2 the segments loop); --width and
+#: --height as a drawing's sides, given or worked out from the other's;
+#: --max-samples up to 10^15 (counts of samples stay exact in a double).
+SAMPLES_RANGE = (1, MAX_SAMPLES)
+TENSION_RANGE = (-1000.0, 1000.0)
+PIXELS_RANGE = (1, 1_000_000)
+MAX_SAMPLES_RANGE = (1, 10**15)
+CHUNK_SEGMENTS_RANGE = (1, 1 << 20)
+JOBS_RANGE = (0, 1024)
+MAX_LISTED_RANGE = (0, 10**9)
 
 END_POLICIES = ("open", "double", "clamped", "closed", "zero")
 #: Where the knots lie (--knots): ``uniform`` t_i = i (the type's own
@@ -62,7 +79,7 @@ def output_format_of(path: str | None) -> str:
         return "csv"
     fmt = OUTPUT_EXTENSIONS.get(extension.lower())
     if fmt is None:
-        raise ValueError(f"{path}: unknown output extension {extension!r} (the formats are"
+        raise ValueError(f"{path}: unknown output extension {shortened(extension)} (the formats are"
                          f" {', '.join(OUTPUT_EXTENSIONS)})")
     return fmt
 

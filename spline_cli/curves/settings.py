@@ -9,7 +9,7 @@ from collections.abc import Collection, Mapping
 from typing import Any
 
 from spline_cli.common.errors import DataError, shown
-from spline_cli.common.names import DEFAULTS, END_POLICIES, KNOTS
+from spline_cli.common.names import DEFAULTS, END_POLICIES, KNOTS, SAMPLES_RANGE, TENSION_RANGE
 from spline_cli.common.registry import CURVE_TYPES
 from spline_cli.curves.base import CurveSpec
 from spline_cli.model.control import ControlCurve
@@ -36,12 +36,15 @@ def check_option(name: str, value: Any, where: str = "") -> Any:
     elif name in ("tension", "alpha"):
         if type(value) not in (int, float) or not is_finite(value):
             raise DataError(f"{where}{name}: expected a finite number, got {shown(value)}")
-        if name == "alpha" and not 0.0 <= value <= 1.0:
-            raise DataError(f"{where}alpha: must be between 0 and 1, got {shown(value)}")
+        low, high = (0, 1) if name == "alpha" else TENSION_RANGE
+        if not low <= value <= high:
+            raise DataError(f"{where}{name}: must be between {low:g} and {high:g}, got {shown(value)}")
         value = float(value)
     elif name == "samples":
-        if type(value) is not int or value < 1:
+        if type(value) is not int or value < SAMPLES_RANGE[0]:
             raise DataError(f"{where}samples: expected a whole number >= 1, got {shown(value)}")
+        if value > SAMPLES_RANGE[1]:
+            raise DataError(f"{where}samples: at most {SAMPLES_RANGE[1]:,} (as -n), got {shown(value)}")
     return value
 
 

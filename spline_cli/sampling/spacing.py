@@ -37,8 +37,17 @@ REMAINDER = 1e-6
 def target_count(total: float, spacing: float) -> int:
     """How many samples come before the end point: arc lengths 0, D, 2D, ...
     below the total; a remainder shorter than REMAINDER D is not a step of
-    its own (the last regular sample is dropped, the final step is D plus it)."""
-    return max(1, int(np.ceil(total / spacing - REMAINDER))) if total > 0.0 else 1
+    its own (the last regular sample is dropped, the final step is D plus it).
+    A count of 2^53 or more (--max-samples allows at most 10^15) is refused
+    here, so that no float too large for an int is converted."""
+    if not total > 0.0:
+        return 1
+    steps = total / spacing - REMAINDER
+    if not steps < 2.0**53:  # inf too: total / spacing overflows for a tiny D
+        amount = f"about {steps:.3g}" if math.isfinite(steps) else "more than 1e308"
+        raise DataError(f"{amount} samples would be written (arc length {total:.6g} in steps of {spacing:g}),"
+                        " more than any --max-samples allows: choose a larger --spacing")
+    return max(1, int(np.ceil(steps)))
 
 
 def _blocks(plan: Any) -> Iterator[tuple[int, int, Any]]:

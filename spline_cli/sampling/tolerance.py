@@ -24,6 +24,7 @@ deviation has the same bits as ``chord_deviation``'s.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -265,6 +266,9 @@ def check_estimate(source, tolerance: float, max_samples: int | None) -> float:
     ``max_samples`` (the search itself also counts); returns the estimate."""
     estimate = estimate_count(source, tolerance)
     if max_samples is not None and estimate > max_samples:
+        if not math.isfinite(estimate):  # sqrt(d / E) overflows for a subnormal E: no count, only "too many"
+            raise DataError(f"more than {max_samples:,} samples would be written (--tolerance {tolerance:g});"
+                            " choose a larger --tolerance")
         count = f"{int(estimate):,}" if estimate < 1e15 else f"{estimate:.3g}"
         raise DataError(f"about {count} samples or more would be written (--tolerance {tolerance:g});"
                         f" raise --max-samples to allow it")

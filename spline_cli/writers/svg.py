@@ -30,7 +30,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from spline_cli.common.errors import DataError
-from spline_cli.common.names import DEFAULTS
+from spline_cli.common.names import DEFAULTS, PIXELS_RANGE
 from spline_cli.writers import overlays
 from spline_cli.writers.numbers import format_number, format_rows, prepare
 from spline_cli.writers.sampled import SampledCurve, SvgOptions, drawing_y_up
@@ -345,12 +345,25 @@ def _pixel_size(view: tuple[float, ...], options: SvgOptions) -> tuple[int, int]
     if options.width is not None and options.height is not None:
         return options.width, options.height
     if options.width is not None:
-        return options.width, max(1, round(options.width * (view[3] / view[2])))
+        return options.width, _side("height", options.width * (view[3] / view[2]), "width")
     if options.height is not None:
-        return max(1, round(options.height * (view[2] / view[3]))), options.height
+        return _side("width", options.height * (view[2] / view[3]), "height"), options.height
     largest = max(view[2], view[3])
     # 800 * 1e306 would overflow: the ratio first
     return max(1, round(options.pixels * (view[2] / largest))), max(1, round(options.pixels * (view[3] / largest)))
+
+
+def _side(name: str, pixels: float, given: str) -> int:
+    """The side worked out from the other one and the drawing's ratio, in
+    whole pixels: at least 1, at most the largest --width/--height (a
+    drawing 11 times taller than wide at --width 1000000 would be 11 million
+    pixels high, a ratio near the top of double range no number at all)."""
+    largest = PIXELS_RANGE[1]
+    if not pixels <= largest:  # NaN too
+        size = f"{pixels:,.0f}" if pixels < 1e15 else f"{pixels:.3g}"
+        raise DataError(f"the drawing's {name} would be {size} pixels, more than {largest:,}: choose a smaller"
+                        f" --{given}, or give both --width and --height")
+    return max(1, round(pixels))
 
 
 def _widen_to_aspect(view: tuple[float, ...], aspect: float) -> tuple[float, ...]:
