@@ -288,8 +288,8 @@ def valid_curves(draw):
         if ends == "closed":  # one period: the last point repeats the first y
             curves = [[*points[:-1], [points[-1][0], *points[0][1:]]] for points in curves]
     tangents = [draw(st.lists(point, min_size=len(points), max_size=len(points))) for points in curves]
-    if knots == "x":  # a tangent is a slope dy/dx: dx != 0
-        tangents = [[[dx or 1.0, *rest] for dx, *rest in given] for given in tangents]
+    if knots == "x":  # a tangent is a slope dy/dx: dx != 0, and not subnormal (dy / 2e-311 overflows)
+        tangents = [[[dx if abs(dx) >= 1e-200 else 1.0, *rest] for dx, *rest in given] for given in tangents]
     alpha = draw(st.sampled_from([0.0, 0.5, 1.0]))
     return curve_type, ends, alpha, knots, dims, curves, tangents
 
