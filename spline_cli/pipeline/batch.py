@@ -187,7 +187,12 @@ class _Pool:
             target=_work, daemon=True,
             args=(os.getpid(), child_end, self.watch_reader, self.watch_writer, self.error_reader,
                   self.error_writer, self.fixed, self.death_signal, inherited))
-        process.start()
+        # The child starts with the stopping signals blocked, and unblocks them
+        # once its own handlers are in place: a signal during multiprocessing's
+        # start-up would otherwise run the parent's handler there and print a
+        # traceback on the caller's stderr.
+        with _signals_blocked():
+            process.start()
         child_end.close()
         self.workers.append(_Worker(process, parent_end))
 
@@ -369,6 +374,8 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, er
     for end in (*inherited, watch_writer, error_reader):
         end.close()
     _handle_signals()
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOPPING_SIGNALS)
     _streams_apart(error_writer)
     _die_with_parent(parent, watch_reader, death_signal)
     while True:
@@ -382,6 +389,24 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, er
         connection.send(("begin", index))
         failure, messages = convert_one((path, target, *fixed))
         connection.send(("done", index, failure, messages))
+
+
+#: The signals that stop a batch or a worker.
+_STOPPING_SIGNALS = {getattr(signal, name) for name in ("SIGTERM", "SIGINT", "SIGHUP") if hasattr(signal, name)}
+
+
+@contextmanager
+def _signals_blocked() -> Iterator[None]:
+    """The stopping signals held back in this thread while the block runs
+    (what a process forked meanwhile inherits); they arrive after it."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPPING_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _handle_signals() -> None:
