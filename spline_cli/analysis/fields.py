@@ -200,18 +200,23 @@ def field_blocks(curve_plan, fields: tuple[str, ...], samples_per_segment: int,
         columns = FieldColumns(curve_plan, fields, samples_per_segment)
         total = curve_plan.segment_count
         n = samples_per_segment
-        done = 0
+        done = 0  # samples so far
         for points in coordinates():
-            if done == total:  # the end point: u = 1 of the last segment
+            if not points.shape[0]:
+                continue
+            if done == total * n:  # the end point: u = 1 of the last segment
                 first, segment, step = total - 1, np.array([total - 1]), np.array([n])
                 columns.offset = columns.last_start
                 u = np.array([1.0])
-            else:  # whole segments at u = j / N (docs/reference.md section 4), as sampling.sample_blocks
-                first, index = done, np.arange(points.shape[0])
-                segment, step = first + index // n, index % n
+            else:  # u = j / N (docs/reference.md section 4), as sampling.sample_blocks: whole segments or part of one
+                index = done + np.arange(points.shape[0])
+                segment, step = index // n, index % n
+                first = int(segment[0])
                 u = step / n
-                done += points.shape[0] // n
+                done += points.shape[0]
             yield from in_rows(columns.block(points, segment, u, first, int(segment[-1]) + 1, step))
+            if done % n and done < total * n:  # the next block goes on along the same segment
+                columns.offset = columns.last_start
 
     return blocks
 

@@ -57,6 +57,7 @@ from spline_cli.common.names import CONTINUITY_TOLERANCE
 from spline_cli.model.control import ControlCurve
 from spline_cli.model.curve import ARC_BLOCK, ArcLength, Curve
 from spline_cli.model.numerics import check_finite, norms, overflow
+from spline_cli.sampling.uniform import piece_blocks
 
 __all__ = [
     "CurveInfo", "Joint", "JointBlock", "Scale", "continuity", "convex_hull_2d", "format_text",
@@ -407,9 +408,9 @@ def _measure_extent(curve_plan: Any, dims: int, hull: HullCheck | None, samples_
         integral = integral and bool(np.all(np.isfinite(steps) & (steps == np.floor(steps))))
         span += float(np.sum(steps))
         if hull is not None:
-            samples = piece.sample_uniform(samples_per_segment)
-            check_finite(samples)
-            hull.add(samples)
+            for samples in piece_blocks(piece, samples_per_segment):  # flat memory for any -n
+                check_finite(samples)
+                hull.add(samples)
     if not integral:  # the same pairwise sum as np.sum over the whole curve's intervals
         span = float(np.sum(np.concatenate([
             np.asarray(curve_plan.piece(first, min(total, first + chunk_segments)).steps(), dtype=float)

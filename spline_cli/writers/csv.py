@@ -15,7 +15,7 @@ import numpy as np
 from spline_cli.common.fields import INTEGER_FIELDS, value_fields
 from spline_cli.common.names import coordinate_names
 from spline_cli.writers.numbers import format_rows
-from spline_cli.writers.sampled import SampledCurve, csv_field
+from spline_cli.writers.sampled import SampledCurve, csv_field, in_row_blocks
 
 
 def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | None = None,
@@ -32,7 +32,7 @@ def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | Non
     stream.write((",".join(header) + "\n").encode())
     for curve in curves:
         prefix = (csv_field(curve.label) + ",").encode() if labelled else b""
-        for block in curve.chunks():
+        for block in in_row_blocks(curve.chunks()):
             stream.write(format_columns(block, columns, precision, prefix))
 
 

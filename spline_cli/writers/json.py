@@ -19,7 +19,7 @@ import numpy as np
 
 from spline_cli.common.fields import INTEGER_FIELDS, coordinate_index, value_fields
 from spline_cli.writers.numbers import format_rows
-from spline_cli.writers.sampled import SampledCurve, json_scalar
+from spline_cli.writers.sampled import SampledCurve, in_row_blocks, json_scalar
 
 #: One key of a curve's object: its name and the text of a block of samples
 #: for it, every value followed by ",\n".
@@ -34,7 +34,7 @@ def write_json(stream: BinaryIO, curves: list[SampledCurve], precision: int | No
     stream.write(b'{"curves":[\n')
     for index, curve in enumerate(curves):
         stream.write(b'{"id":' + json_scalar(curve.label))
-        _write_keys(stream, curve.chunks(), keys)
+        _write_keys(stream, in_row_blocks(curve.chunks()), keys)
         stream.write(b"}" + (b",\n" if index < len(curves) - 1 else b"\n"))
     stream.write(b"]}\n")
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from spline_cli.model.numerics import check_finite, curvature_from, norms
-from spline_cli.sampling.uniform import CHUNK_SEGMENTS
+from spline_cli.sampling.uniform import CHUNK_SEGMENTS, sample_ranges
 
 #: The longest curvature tooth, as a fraction of the drawing's extent.
 COMB_FRACTION = 0.15
@@ -106,10 +106,11 @@ def _comb_parameters(samples_per_segment: int) -> np.ndarray:
 
 
 def _comb_chunks(plan: Any, samples_per_segment: int, chunk_segments: int):
+    """(position, velocity, signed curvature) at the comb's samples, at most
+    CHUNK_SAMPLES of them at a time (part of one segment for a huge -n)."""
     u = _comb_parameters(samples_per_segment)
-    total = plan.segment_count
-    for first in range(0, total, chunk_segments):
-        position, velocity, acceleration = _derivatives(plan, first, min(total, first + chunk_segments), u)
+    for first, stop, start, end in sample_ranges(plan.segment_count, u.shape[0], chunk_segments):
+        position, velocity, acceleration = _derivatives(plan, first, stop, u[start:end])
         # the drawing's curvature: of the x, y projection, signed (the model's formula)
         yield position, velocity, curvature_from(velocity[:, :2], acceleration[:, :2])
 

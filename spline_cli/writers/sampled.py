@@ -8,11 +8,15 @@ about which spline made the samples.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+#: Rows a writer formats at a time: a block handed over whole (a short curve
+#: sampled at once) is cut to this, so the text in memory stays small.
+WRITE_ROWS = 1 << 16
 
 
 @dataclass
@@ -74,6 +78,16 @@ class SvgOptions:
     width: int | None = None
     height: int | None = None
     background: str | None = None
+
+
+def in_row_blocks(blocks: Iterable[np.ndarray], rows: int = WRITE_ROWS) -> Iterator[np.ndarray]:
+    """The blocks, any longer than ``rows`` cut into consecutive parts of at most that many rows."""
+    for block in blocks:
+        if block.shape[0] <= rows:
+            yield block
+            continue
+        for first in range(0, block.shape[0], rows):
+            yield block[first : first + rows]
 
 
 def drawing_y_up(curves: Iterable[SampledCurve], y_up: bool | None) -> bool:

@@ -33,7 +33,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULTS
 from spline_cli.writers import overlays
 from spline_cli.writers.numbers import format_number, format_rows, prepare
-from spline_cli.writers.sampled import SampledCurve, SvgOptions, drawing_y_up
+from spline_cli.writers.sampled import SampledCurve, SvgOptions, drawing_y_up, in_row_blocks
 
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
@@ -112,7 +112,7 @@ class _PointText:
         start = self.spool.tell()
         if not (self.writing or bounded):
             blocks = ()
-        for block in blocks:
+        for block in in_row_blocks(blocks):
             if self.place is not None:  # pixels of --aspect fill (the view is known)
                 self.spool.write(format_rows(prepare(self.place(block[:, :2]), self.precision), None, row_end=b"\n"))
                 continue
