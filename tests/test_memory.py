@@ -96,3 +96,104 @@ def test_info_checks_the_hull_of_a_huge_n_in_blocks():
                                                                    samples_per_segment=HUGE_N)))
     assert result["info"].sample_count == 5 * HUGE_N + 1
     assert peak < HUGE_N * 2 * 8 / 4, f"{peak / 1e6:.1f} MB"
+
+
+# ---------------------------------------------------------------- whole-document inputs: JSON and GeoJSON
+
+
+#: Documents whose tables are read by numpy (with TABLE_BYTES 0) or left to
+#: json.loads: both must give the same curves, or the same message.
+JSON_DOCUMENTS = [
+    b'[[0,0],[1,1],[2,3]]',
+    b' [ [0 , 0] ,\n [1,1e3] ] ',
+    b'{"points": [[0,0],[1,-0],[2,-0.0]], "tangents": [[1,1],[1,1],[1,1]]}',
+    b'{"curves": [{"id": "a", "points": [[0,0],[1,1]]}, {"points": [[5,5],[6,7]], "samples": [[1,2],[3,4]]}]}',
+    b'[[0,0],[1,1,2]]',
+    b'[[0,0],[1,"1"]]',
+    b'[[0,0],[1,true]]',
+    b'[[0],[1]]',
+    b'[[0,0],[1e400,1]]',
+    b'[[0,0],[01,1]]',
+    b'[[0,0],[1.,1]]',
+    b'[[0,0],[1,1],]',
+    b'[[0,0] [1,1]]',
+    b'{[[0,0],[1,1]]: 1}',
+    b'[[[0,0],[1,1]]]',
+    b'[[0,0],[1,1]]]',
+    b'[[0,0],[1,1]',
+    b'{"type": "LineString", "coordinates": [[0,0],[1,1],[2,0]]}',
+    b'{"type": "MultiLineString", "coordinates": [[0,0],[1,1]]}',
+    b'{"type": "MultiLineString", "coordinates": [[[0,0],[1,1]], [[2,2],[3,3.5]]]}',
+    b'{"type":"Polygon","coordinates":[[[0,0],[1,0],[1,1],[0,0]]]}',
+    b'{"type":"Feature","properties":{"name":[[1,2]]},"geometry":{"type":"LineString","coordinates":[[0,0],[1,1]]}}',
+    b'[[0,0],[123456789012345678901234567890,1]]',
+    b'[[0,0],[1' + b'0'*400 + b',1]]',
+    b'{"points": "x", "s": "[[1,2],[3,4]]"}',
+    b'{"points": [[1,2],["]",4]]}',
+    b'\xef\xbb\xbf[[0,0],[1,1]]',
+    b'[[0,0],[1,1]]\x00',
+    b'{"curves":[{"points":[[0,0],[1,1]], "type": NaN}]}',
+    b'{"points": [[0,0],[1,1]], "id": [[1,2]]}',
+    b'[[0,0],[1,1]] [[2,2]]',
+    b'{"a": [[1,2],[3,4]], "points": [[0,0],[1,1]]}',
+    b'[{"x": 1, "y": 2}, {"x": 2, "y": 3}]',
+]
+
+
+def read_json(document: bytes, fmt: str, fast: bool, monkeypatch) -> object:
+    """The curves of a document as (points, tangents, id, options), or its error message."""
+    from spline_cli.common.errors import DataError
+    from spline_cli.readers import jsonin
+    from spline_cli.readers.files import parse_bytes
+
+    with monkeypatch.context() as patch:
+        patch.setattr(jsonin, "TABLE_BYTES", 0)
+        if not fast:
+            patch.setattr(jsonin, "load_json_points", jsonin.load_json)
+        try:
+            curves = parse_bytes(document, "in.json", fmt)
+        except DataError as error:
+            return str(error)
+    return [(curve.points.tobytes(), curve.points.shape, None if curve.tangents is None else curve.tangents.tobytes(),
+             curve.curve_id, curve.options) for curve in curves]
+
+
+@pytest.mark.parametrize("document", JSON_DOCUMENTS)
+def test_tables_read_by_numpy_give_what_json_loads_gives(document, monkeypatch):
+    fmt = "geojson" if b'"type"' in document else "json"
+    assert read_json(document, fmt, True, monkeypatch) == read_json(document, fmt, False, monkeypatch)
+
+
+def test_a_table_of_numbers_becomes_one_array(monkeypatch):
+    from spline_cli.readers import jsonin
+
+    monkeypatch.setattr(jsonin, "TABLE_BYTES", 0)
+    document = jsonin.load_json_points(b'{"curves": [{"points": [[0, 1], [2, 3.5]], "samples": [[1, 2]]}]}')
+    points = document["curves"][0]["points"]
+    assert isinstance(points, jsonin.NumberRows) and points.array.tolist() == [[0.0, 1.0], [2.0, 3.5]]
+    assert document["curves"][0]["samples"] == [[1, 2]]  # not a point list: as json.loads gives it
+
+
+def random_walk_text(count: int, seed: int) -> tuple[np.ndarray, bytes]:
+    walk = np.cumsum(np.random.default_rng(seed).standard_normal((count, 2)), axis=0)
+    return walk, ",".join(f"[{x!r},{y!r}]" for x, y in walk.tolist()).encode()
+
+
+@pytest.mark.parametrize("shape", ["json", "geojson"])
+def test_a_long_point_list_is_read_in_about_the_memory_of_its_text(tmp_path, shape):
+    from spline_cli.readers.files import read_curves
+
+    walk, rows = random_walk_text(300_000, 5)
+    if shape == "json":
+        document = b'{"points": [' + rows + b"]}"
+    else:
+        document = (b'{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {},'
+                    b' "geometry": {"type": "LineString", "coordinates": [' + rows + b"]}}]}")
+    source = tmp_path / f"walk.{shape}"
+    source.write_bytes(document)
+    result = {}
+    peak = peak_of(lambda: result.setdefault("curves", read_curves(str(source))))
+    [curve] = result["curves"]
+    assert curve.points.tobytes() == walk.tobytes()  # repr round-trips: the very same doubles
+    # the text (13 MB) and the array (4.8 MB); json.loads' lists and floats alone take over 40 MB
+    assert peak < 1.6 * len(document), f"{peak / 1e6:.1f} MB for {len(document) / 1e6:.1f} MB"

@@ -78,7 +78,7 @@ def parse_json(data: bytes | str, warn: Warn = no_warning, columns: ColumnChoice
     docs/reference.md section 5 (their points lists or records), or of a
     GeoJSON object: an object with neither "points" nor "curves" whose
     "type" is GeoJSON's."""
-    document = jsonin.load_json(data)
+    document = jsonin.load_json_points(data)
     if _is_geojson(document):
         _no_columns(columns, "geojson")
         return shapes.geojson_curves(document, warn)

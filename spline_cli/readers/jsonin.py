@@ -14,6 +14,7 @@ parsed document, with messages that give their JSON path.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import replace
 from typing import Any
 
@@ -23,7 +24,7 @@ from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
 from spline_cli.readers.layout import Layout, header_layout, headerless_layout
-from spline_cli.readers.sources import Warn, decode_text, no_warning
+from spline_cli.readers.sources import Warn, decode_text, drop_byte_order_mark, no_warning
 
 #: Larger JSON is refused with a clear message (CSV has no such limit).
 MAX_JSON_BYTES = 1 << 30
@@ -48,6 +49,193 @@ def load_json(data: bytes | str) -> Any:
         raise DataError("JSON is nested too deeply") from None
 
 
+# ---------------------------------------------------------------- tables of numbers, read by numpy
+
+#: A list of lists of numbers at least this long (bytes) is read straight
+#: into an array, never as Python lists (about 100 bytes a number).
+TABLE_BYTES = 1 << 12
+#: The text of a table is parsed this much at a time (its Python lists take
+#: some 18 bytes per byte of text while they live).
+TABLE_WINDOW = 1 << 16
+#: What a table may hold: numbers, brackets, commas and JSON whitespace.
+_TABLE_TEXT = b"0123456789+-.eE[], \t\n\r"
+_WHITESPACE = b" \t\n\r"
+#: A string (skipped whole) or the start of a list of lists, outside strings.
+_STRING_OR_TABLE = re.compile(rb'"(?:[^"\\]|\\.)*+"|\[(?=[ \t\n\r]*\[)', re.DOTALL)
+#: Keys whose values are point lists (the JSON shapes, GeoJSON coordinates at any depth).
+POINT_KEYS = ("points", "tangents")
+COORDINATES = "coordinates"
+
+
+class NumberRows:
+    """A JSON list of equal-length lists of numbers, read into ``array``
+    (n, width) floats, the same doubles json.loads would give; ``as_list()``
+    is the list json.loads gives (for the rare consumer that wants one)."""
+
+    __slots__ = ("array", "_data", "_span")
+
+    def __init__(self, array: np.ndarray, data: bytes, span: tuple[int, int]) -> None:
+        self.array, self._data, self._span = array, data, span
+
+    def as_list(self) -> list[Any]:
+        import json
+
+        start, stop = self._span
+        return json.loads(self._data[start:stop], parse_int=_json_integer)
+
+    def __len__(self) -> int:
+        return int(self.array.shape[0])
+
+
+def load_json_points(data: bytes | str) -> Any:
+    """``load_json``, but every long list of lists of numbers under
+    "points", "tangents" or "coordinates" (or the document itself) is a
+    NumberRows: its numbers go from the bytes into one array a window at a
+    time, so a document of millions of points takes about the memory of its
+    text and its array, not of a Python float and list per number.  Anything
+    unusual (an error anywhere, a table of another shape) is left to
+    ``load_json``, whose messages are the same either way."""
+    if isinstance(data, str) or len(data) > MAX_JSON_BYTES or len(data) < TABLE_BYTES:
+        return load_json(data)
+    try:
+        document = _load_with_tables(drop_byte_order_mark(data))
+    except (DataError, ValueError, RecursionError):
+        document = None
+    return load_json(data) if document is None else document
+
+
+def _load_with_tables(data: bytes) -> Any:
+    """The document with its tables read by numpy (see load_json_points),
+    or None when the plain loader must read it."""
+    import json
+    import secrets
+
+    token = secrets.token_hex(8).encode()
+    if token in data:
+        return None
+    tables: list[NumberRows] = []
+    skeleton: list[bytes] = []
+    done = position = 0
+    while (match := _STRING_OR_TABLE.search(data, position)) is not None:
+        position = match.end()
+        if data[match.start()] != 0x5B:  # a string
+            continue
+        stop = _table_end(data, match.start())
+        if stop is None or stop - match.start() < TABLE_BYTES:
+            continue
+        array = _table_array(data, match.start(), stop)
+        if array is None:
+            continue
+        skeleton += [data[done:match.start()], b'"%s:%d"' % (token, len(tables))]
+        tables.append(NumberRows(array, data, (match.start(), stop)))
+        done = position = stop
+    if not tables:
+        return None
+    skeleton.append(data[done:])
+    text = decode_text(b"".join(skeleton))
+    try:
+        document = json.loads(text, parse_constant=_reject_constant, parse_int=_json_integer)
+    except json.JSONDecodeError:
+        return None
+    return _placed(document, token.decode() + ":", tables)
+
+
+def _table_end(data: bytes, start: int) -> int | None:
+    """Where the list of lists starting at ``start`` ends (after its "]"),
+    if its brackets are those of a table: "[", then pairs "[" "]", then
+    "]"; None otherwise (deeper lists, or no end).  Looked at in growing
+    windows, so that a "[" that starts no table costs little."""
+    expect_open = True  # after the outer "[": a row opens next
+    at, size = start + 1, 1 << 12
+    while at < len(data):
+        window = np.frombuffer(data, dtype=np.uint8, count=min(size, len(data) - at), offset=at)
+        size = min(2 * size, TABLE_WINDOW)
+        brackets = np.flatnonzero((window == 0x5B) | (window == 0x5D))
+        if brackets.size:
+            opening = window[brackets] == 0x5B
+            expected = np.arange(brackets.size) % 2 == (0 if expect_open else 1)
+            wrong = np.flatnonzero(opening != expected)
+            if wrong.size:
+                if opening[wrong[0]]:  # a "[" inside a row: a deeper list
+                    return None
+                return at + int(brackets[wrong[0]]) + 1  # a "]" where a row would open: the end
+            expect_open = expect_open == (brackets.size % 2 == 0)
+        at += window.size
+    return None
+
+
+def _table_array(data: bytes, start: int, stop: int) -> np.ndarray | None:
+    """The rows of the table data[start:stop] as an (n, width) array, read a
+    window of whole rows at a time; None if it is not a table of finite
+    numbers, all rows of one width of at least 2 (the plain loader says why)."""
+    import orjson
+
+    rows = data.count(b"]", start + 1, stop - 1)  # every "]" inside ends a row (_table_end)
+    array: np.ndarray | None = None
+    filled = 0
+    at, end = start + 1, stop - 1  # inside the outer brackets
+    while at < end:
+        cut = data.find(b"]", min(end, at + TABLE_WINDOW), end)
+        cut = end if cut < 0 else cut + 1
+        chunk = data[at:cut]
+        if chunk.translate(None, _TABLE_TEXT):  # text, true, false or null: not a table of numbers
+            return None
+        chunk = chunk.strip(_WHITESPACE)
+        at = cut
+        if not chunk:
+            continue
+        if filled:
+            if not chunk.startswith(b","):
+                return None
+            chunk = chunk[1:]
+        try:
+            block = np.array(orjson.loads(b"[" + chunk + b"]"), dtype=float)  # JSON's grammar; correctly rounded
+        except (orjson.JSONDecodeError, ValueError, TypeError, OverflowError):
+            return None
+        if array is None:
+            if block.ndim != 2 or block.shape[1] < 2:
+                return None
+            array = np.empty((rows, block.shape[1]))  # filled in place: no second copy
+        if block.ndim != 2 or block.shape[1] != array.shape[1] or filled + block.shape[0] > rows:
+            return None
+        array[filled : filled + block.shape[0]] = block
+        filled += block.shape[0]
+    if array is None or filled != rows or not np.isfinite(array).all():
+        return None
+    return array
+
+
+def _placed(document: Any, prefix: str, tables: list[NumberRows]) -> Any:
+    """The parsed skeleton with each table's placeholder replaced: a
+    NumberRows where point lists are read (the document itself, "points",
+    "tangents", anywhere under "coordinates"), elsewhere the list json.loads
+    gives; None if a placeholder stands where no value can (an object key)."""
+
+    def table_of(value: Any, points: bool) -> Any:
+        if isinstance(value, str) and value.startswith(prefix):
+            table = tables[int(value[len(prefix):])]
+            return table if points else table.as_list()
+        return value
+
+    if isinstance(document, str):
+        return table_of(document, True)
+    stack: list[tuple[Any, bool]] = [(document, False)]
+    while stack:
+        node, under_coordinates = stack.pop()
+        if isinstance(node, dict):
+            for key, value in node.items():
+                if key.startswith(prefix):
+                    return None
+                inside = under_coordinates or key == COORDINATES
+                node[key] = table_of(value, inside or key in POINT_KEYS)
+                stack.append((node[key], inside))
+        elif isinstance(node, list):
+            for index, value in enumerate(node):
+                node[index] = table_of(value, under_coordinates)
+                stack.append((node[index], under_coordinates))
+    return document
+
+
 def _reject_constant(name: str) -> float:
     raise DataError(f"JSON has {name}, which is not a finite number")
 
@@ -67,6 +255,8 @@ def _json_integer(digits: str) -> int | float:
 def json_rows(value: Any, where: str) -> np.ndarray:
     """A list of equal-length lists of finite numbers -> (n, dims) floats;
     ``where`` is its JSON path, for messages."""
+    if isinstance(value, NumberRows):  # checked as it was read (load_json_points)
+        return value.array
     if not isinstance(value, list):
         raise DataError(f"{where}: expected a list of [x, y] lists, got {_kind(value)}")
     if not value:
@@ -129,7 +319,7 @@ def _kind(value: Any) -> str:
         return "a number"
     if isinstance(value, str):
         return "a string"
-    if isinstance(value, list):
+    if isinstance(value, (list, NumberRows)):
         return "a list"
     return "an object"
 
@@ -147,7 +337,7 @@ def json_curves(document: Any, warn: Warn = no_warning, columns: ColumnChoice = 
         return record_curves(document, "", columns)
     if columns.curve_id:
         raise DataError('--id-column: only a JSON list of records has an id column (a curve\'s id is its "id")')
-    if isinstance(document, list):
+    if isinstance(document, (list, NumberRows)):
         return [_json_curve({"points": document}, "", warn, columns)]
     if isinstance(document, dict):
         if "curves" in document:

@@ -27,7 +27,7 @@ import numpy as np
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
 from spline_cli.readers import svgtransform
-from spline_cli.readers.jsonin import check_text, json_rows, load_json
+from spline_cli.readers.jsonin import NumberRows, check_text, json_rows, load_json_points
 from spline_cli.readers.outlines import NUMBER, closed_outline, point_pairs
 from spline_cli.readers.sources import Warn
 from spline_cli.readers.svgdrawing import parse_svg
@@ -64,7 +64,7 @@ def geojson_type(member: Any) -> str | None:
 
 def parse_geojson(data: bytes, warn: Warn) -> list[ControlCurve]:
     """The curves of a GeoJSON text."""
-    document = load_json(data)
+    document = load_json_points(data)
     if geojson_type(document) not in GEOJSON_TYPES:
         raise DataError("expected a GeoJSON object with \"type\": FeatureCollection, Feature, LineString,"
                         " MultiLineString, Polygon or MultiPolygon")
@@ -159,6 +159,8 @@ def _coordinate_lines(geometry: dict, kind: str, here: str) -> list[tuple[np.nda
     for _ in range(depth - 1):
         nested = []
         for value, path in lists:
+            if isinstance(value, NumberRows):  # read as a table of points, but one level too shallow
+                value = value.as_list()
             if not isinstance(value, list):
                 raise DataError(f"{path}: expected a list for a {kind}")
             nested.extend((item, f"{path}[{index}]") for index, item in enumerate(value))

@@ -71,8 +71,24 @@ class SourceStream:
     def read_document(self, first: bytes, limit: int) -> bytes:
         """``first`` (already read) and the rest of the input, but no more
         than one byte past ``limit``: enough to refuse a larger document
-        without holding it in memory."""
-        return first + self.read(max(0, limit + 1 - len(first)))
+        without holding it in memory.  A regular file is read again from
+        its start in one piece: ``first`` + the rest would hold the
+        document twice for a moment."""
+        import os
+
+        try:
+            size = os.fstat(self.stream.fileno()).st_size if self.stream.seekable() else None
+            if size is not None and self.stream.tell() == len(first) > 0:
+                self.stream.seek(0)
+                first = b""
+        except (OSError, ValueError, AttributeError):
+            size = None
+        # a read of the file's size (and one byte, should it have grown), not a buffer of the limit's
+        wanted = limit + 1 - len(first) if size is None else min(limit + 1, size + 1) - len(first)
+        data = first + self.read(max(0, wanted)) if first else self.read(max(0, wanted))
+        if size is not None and len(data) == size + 1 <= limit:  # it grew while read
+            data += self.read(limit + 1 - len(data))
+        return data
 
 
 @contextmanager
