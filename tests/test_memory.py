@@ -197,3 +197,58 @@ def test_a_long_point_list_is_read_in_about_the_memory_of_its_text(tmp_path, sha
     assert curve.points.tobytes() == walk.tobytes()  # repr round-trips: the very same doubles
     # the text (13 MB) and the array (4.8 MB); json.loads' lists and floats alone take over 40 MB
     assert peak < 1.6 * len(document), f"{peak / 1e6:.1f} MB for {len(document) / 1e6:.1f} MB"
+
+
+# ---------------------------------------------------------------- whole-document inputs: SVG
+
+
+def svg_curves(document: bytes, warnings: list[str] | None = None):
+    from spline_cli.readers.svgdrawing import parse_svg
+
+    return parse_svg(document, (warnings if warnings is not None else []).append)
+
+
+def test_groups_that_draw_nothing_are_dropped_as_they_are_read():
+    empty = 300_000
+    document = (b'<svg xmlns="http://www.w3.org/2000/svg">' + b"<g/>" * empty
+                + b'<g><a></a></g><polyline points="0,0 1,1 2,0"/></svg>')
+    result = {}
+    peak = peak_of(lambda: result.setdefault("curves", svg_curves(document)))
+    [curve] = result["curves"]
+    assert curve.points.tolist() == [[0, 0], [1, 1], [2, 0]]
+    # kept, each element and its line take over 150 bytes: 45 MB
+    assert peak < 8 * len(document), f"{peak / 1e6:.1f} MB for {len(document) / 1e6:.1f} MB"
+
+
+def test_a_message_counts_the_dropped_groups_among_the_groups():
+    from spline_cli.common.errors import DataError
+
+    document = (b'<svg xmlns="http://www.w3.org/2000/svg">\n<g/><g><g/></g>\n'
+                b'<g transform="turn(3)"><line x2="1"/></g></svg>')
+    with pytest.raises(DataError) as raised:
+        svg_curves(document)
+    assert "<g> number 4" in str(raised.value) and raised.value.line == 3
+
+
+def test_an_empty_group_a_switch_chooses_still_draws_nothing():
+    document = b'<svg xmlns="http://www.w3.org/2000/svg"><switch><g/><line x2="1"/></switch><line x2="2"/></svg>'
+    assert [curve.points.tolist() for curve in svg_curves(document)] == [[[0, 0], [2, 0]]]
+
+
+def test_a_long_points_attribute_is_read_a_window_at_a_time():
+    from spline_cli.readers import outlines
+
+    pairs = np.round(np.random.default_rng(6).random((200_000, 2)) * 1000, 6)
+    text = " ".join(f"{x!r},{y!r}" for x, y in pairs.tolist())
+    document = f'<svg xmlns="http://www.w3.org/2000/svg"><polyline points="{text}"/></svg>'.encode()
+    result = {}
+    peak = peak_of(lambda: result.setdefault("curves", svg_curves(document)))
+    [curve] = result["curves"]
+    assert curve.points.tobytes() == pairs.tobytes()
+    # the XML parser alone peaks at 5x the document (expat's buffers and the attribute's text); a Python
+    # float and string per number, as read before, took 20 MB more (10x)
+    assert peak < 6 * len(document), f"{peak / 1e6:.1f} MB for {len(document) / 1e6:.1f} MB"
+    fail = ValueError
+    assert outlines.number_list("1,2 " * 40_000, fail, "points").tolist() == [1.0, 2.0] * 40_000
+    # compact forms still go through the tokenizer: "1-2" is 1 then -2
+    assert outlines.number_list("1-2 " * 40_000, fail, "points").tolist() == [1.0, -2.0] * 40_000

@@ -54,10 +54,41 @@ _ARC = re.compile(_ARGUMENT * 3 + _FLAG * 2 + _ARGUMENT * 2)
 ARITY = {"M": 2, "L": 2, "H": 1, "V": 1, "Z": 0, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7}
 
 
+#: A longer plain list is read this many characters at a time, into an
+#: array: its Python floats and strings take some 20 bytes per character.
+LIST_WINDOW = 1 << 16
+_SEPARATORS = " ,\t\n\r"
+
+
 def number_list(text: str, fail: Fail, what: str) -> np.ndarray:
     """The numbers of a list separated by whitespace and/or commas, as a 1-D
     float array; ``what`` names the attribute in messages."""
+    if len(text) > LIST_WINDOW and _NOT_NUMERIC.search(text) is None:
+        values = _windowed_numbers(text)
+        if values is not None:
+            return values
     return np.array(_numbers(text, fail, what), dtype=float)
+
+
+def _windowed_numbers(text: str) -> np.ndarray | None:
+    """A long plain list read a window at a time, each cut at a separator:
+    the floats _numbers gives, or None if it needs _numbers' tokenizer or
+    its messages (compact forms, numbers out of range)."""
+    parts = []
+    start = 0
+    while start < len(text):
+        stop = min(len(text), start + LIST_WINDOW)
+        while stop < len(text) and text[stop] not in _SEPARATORS:
+            stop += 1
+        try:
+            part = np.array(list(map(float, text[start:stop].replace(",", " ").split())), dtype=float)
+        except ValueError:
+            return None
+        if not np.isfinite(part).all():
+            return None
+        parts.append(part)
+        start = stop
+    return np.concatenate(parts) if parts else np.empty(0)
 
 
 def _numbers(text: str, fail: Fail, what: str, offset: int = 0) -> list[float]:

@@ -16,6 +16,7 @@ DataError.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from typing import Any
 
 from spline_cli.common.errors import DataError
@@ -50,22 +51,53 @@ def plain_entities(data: bytes) -> bool:
     return growth <= max(len(data), ENTITY_ROOM)
 
 
-def parse_xml(data: bytes | str, kind: str = "XML") -> tuple[Any, dict[Any, int]]:
+def parse_xml(data: bytes | str, kind: str = "XML", prune: Callable[[Any, Any], bool] | None = None,
+              name_of: Callable[[Any], str | None] | None = None,
+              numbers: dict[Any, int] | None = None) -> tuple[Any, dict[Any, int]]:
     """The root element of an XML document and the line of each element's
     start tag.  ``kind`` names the document in a syntax error: "not
-    well-formed XML: ..." by default."""
+    well-formed XML: ..." by default.
+
+    ``prune(element, parent)``: called for every element as it ends; True
+    drops it from the tree at once (with no children left, it is the last
+    child of its parent), so that a document of millions of elements that
+    matter to no one is parsed in the memory of those that do.
+    ``name_of(tag)``: the name elements are counted by (None: not counted);
+    ``numbers`` is then filled with each kept element's position among the
+    document's elements of its name, from 1, pruned ones included (messages
+    name an element by it).
+    """
     import xml.etree.ElementTree as ElementTree
 
     import defusedxml
     from defusedxml.ElementTree import DefusedXMLParser
 
     lines: dict[Any, int] = {}
+    counts: dict[str, int] = {}
 
     class LineRecorder(ElementTree.TreeBuilder):
         def start(self, tag, attrs):
             element = super().start(tag, attrs)
             lines[element] = parser.parser.CurrentLineNumber
+            if name_of is not None and (name := name_of(tag)) is not None:
+                counts[name] = numbers[element] = counts.get(name, 0) + 1
+            if prune is not None:
+                open_elements.append(element)
             return element
+
+        def end(self, tag):
+            element = super().end(tag)
+            if prune is not None:
+                open_elements.pop()
+                parent = open_elements[-1] if open_elements else None
+                if parent is not None and len(element) == 0 and prune(element, parent):
+                    del parent[-1]
+                    del lines[element]
+                    if numbers is not None:
+                        numbers.pop(element, None)
+            return element
+
+    open_elements: list[Any] = []
 
     raw = data if isinstance(data, bytes) else data.encode("utf-8", "surrogatepass")
     parser = DefusedXMLParser(target=LineRecorder(), forbid_dtd=False, forbid_entities=not plain_entities(raw),

@@ -183,12 +183,17 @@ class Drawing:
     parent, label and line, the first element of each id, the outermost
     viewport, and the <use> elements in a reference cycle."""
 
-    def __init__(self, root: Any, lines: dict[Any, int], size: int | None = None) -> None:
+    def __init__(self, root: Any, lines: dict[Any, int], size: int | None = None,
+                 numbers: dict[Any, int] | None = None) -> None:
         """``size``: the document's length in bytes, which bounds what its
-        <use> elements may draw (None: not checked)."""
+        <use> elements may draw (None: not checked); ``numbers``: every
+        element's position among the elements of its name, where the parser
+        counted them (it may have dropped elements that draw nothing)."""
         if _local_name(root.tag) != "svg":
             raise DataError(f"not an SVG document: the root element is <{root.tag}>, not <svg>")
         self.root, self.lines = root, lines
+        if numbers is not None:
+            self.numbers = numbers
         # the C iterator, filtered in C: no recursion over the depth, no Python loop without a <use>
         uses = [*root.iter(SVG_NAMESPACE + "use"), *root.iter("use")]
         self.cyclic = _cyclic_uses(uses, self.parents, self.reference) if uses else set()
@@ -489,8 +494,9 @@ def _switch_choice(element: Any) -> Any:
 def parse_svg(data: bytes, warn: Warn) -> list[ControlCurve]:
     """One curve per polyline, polygon, line, rect and straight path run, in
     drawing order (a <use> draws its reference where it stands)."""
-    root, lines = parse_xml(data)
-    drawing = Drawing(root, lines, len(data))
+    numbers: dict[Any, int] = {}
+    root, lines = parse_xml(data, prune=_draws_nothing, name_of=_local_name, numbers=numbers)
+    drawing = Drawing(root, lines, len(data), numbers)
     tally = _Tally()
     curves: list[ControlCurve] = []
     for visit, name in _drawn(drawing, tally, warn):
@@ -502,6 +508,15 @@ def parse_svg(data: bytes, warn: Warn) -> list[ControlCurve]:
         raise DataError("no <polyline>, <polygon>, <line>, <rect> or straight <path> segments with points in this"
                         " SVG document")
     return curves
+
+
+def _draws_nothing(element: Any, parent: Any) -> bool:
+    """Whether an element that has just been read (its children, if any,
+    dropped already) can go: a group or link without attributes or
+    content draws nothing and nothing can refer to it; a <switch> keeps its
+    children, since the first one is its choice even if it is empty."""
+    return (not element.attrib and _local_name(element.tag) in GROUPS and len(element) == 0
+            and _local_name(parent.tag) != "switch")
 
 
 def element_transform(root: Any, element: Any) -> np.ndarray:
