@@ -252,3 +252,83 @@ def test_a_long_points_attribute_is_read_a_window_at_a_time():
     assert outlines.number_list("1,2 " * 40_000, fail, "points").tolist() == [1.0, 2.0] * 40_000
     # compact forms still go through the tokenizer: "1-2" is 1 then -2
     assert outlines.number_list("1-2 " * 40_000, fail, "points").tolist() == [1.0, -2.0] * 40_000
+
+
+# ---------------------------------------------------------------- many small curves
+
+
+def small_curves_text(count: int, seed: int, points: int = 5) -> str:
+    """``count`` curves of ``points`` points each, separated by blank lines."""
+    rows = np.round(np.random.default_rng(seed).random((count, points, 2)) * 100, 3)
+    return "\n".join("".join(f"{x!r},{y!r}\n" for x, y in curve) for curve in rows.tolist())
+
+
+def convert_text(tmp_path: Path, text: str, fmt: str, *args: str) -> tuple[int, bytes, str]:
+    from click.testing import CliRunner
+
+    from spline_cli.cli.app import cli
+
+    source = tmp_path / "many.csv"
+    source.write_text(text)
+    target = tmp_path / f"out.{fmt}"
+    result = CliRunner().invoke(cli, ["convert", str(source), "-o", str(target), *args], catch_exceptions=False)
+    return result.exit_code, target.read_bytes() if target.exists() else b"", result.stderr
+
+
+CURVE_KINDS = [
+    ("cardinal", "clamped"), ("cardinal", "open"), ("cardinal", "closed"), ("bspline", "clamped"),
+    ("bspline", "double"), ("bspline", "closed"), ("catmull-rom", "clamped"), ("catmull-rom", "closed"),
+    ("linear", "clamped"), ("linear", "closed"), ("natural", "clamped"), ("monotone", "clamped"),
+]
+
+
+@pytest.mark.parametrize("curve_type, ends", CURVE_KINDS)
+@pytest.mark.parametrize("fmt", ["csv", "svg"])
+def test_small_curves_sampled_together_give_the_bytes_of_each_alone(tmp_path, monkeypatch, curve_type, ends, fmt):
+    text = small_curves_text(300, 7)
+    if curve_type == "monotone":  # increasing x
+        text = "\n".join("".join(f"{index},{line.split(',')[1]}\n" for index, line in enumerate(block.splitlines()))
+                         for block in text.split("\n\n"))
+    args = ("--type", curve_type, "--ends", ends, "-n", "5")
+    together = convert_text(tmp_path, text, fmt, *args)
+    monkeypatch.setattr(uniform, "SMALL_SEGMENTS", 0)  # every curve alone
+    alone = convert_text(tmp_path, text, fmt, *args)
+    assert together[0] == 0 and together == alone
+
+
+def test_hermite_curves_with_tangents_are_sampled_together_too(tmp_path, monkeypatch):
+    rows = np.round(np.random.default_rng(8).random((200, 3, 4)), 3).tolist()
+    text = "x,y,dx,dy,curve\n" + "".join(f"{x},{y},{dx},{dy},c{index}\n" for index, curve in enumerate(rows)
+                                         for x, y, dx, dy in curve)
+    together = convert_text(tmp_path, text, "csv", "--type", "hermite")
+    monkeypatch.setattr(uniform, "SMALL_SEGMENTS", 0)
+    assert together[0] == 0 and together == convert_text(tmp_path, text, "csv", "--type", "hermite")
+
+
+def test_an_overflow_in_one_small_curve_names_that_curve_as_alone(tmp_path, monkeypatch):
+    text = small_curves_text(50, 9) + "\n1e308,0\n-1e308,1\n1e308,2\n-1e308,3\n\n" + small_curves_text(5, 10)
+    together = convert_text(tmp_path, text, "csv", "--type", "bspline")
+    monkeypatch.setattr(uniform, "SMALL_SEGMENTS", 0)
+    alone = convert_text(tmp_path, text, "csv", "--type", "bspline")
+    assert together[0] == 1 and together == alone
+    assert "curve 50:" in together[2] and together[2].count("\n") == 1
+
+
+def test_a_sample_limit_applies_to_small_curves(tmp_path):
+    code, _, stderr = convert_text(tmp_path, small_curves_text(3, 11), "csv", "--max-samples", "10")
+    assert code == 1 and "curve 0: 65 samples would be written (4 segments x 16)" in stderr  # 5 points, clamped
+    assert stderr.count("\n") == 1
+
+
+def test_only_one_run_of_small_curves_is_held_sampled_at_a_time():
+    from spline_cli.curves.plan import CurveSpec, plan
+    from spline_cli.model.control import ControlCurve
+
+    curves = [ControlCurve(points=points) for points in np.random.default_rng(12).random((40, 3, 2))]
+    group = uniform.SampledTogether([plan(curve, CurveSpec()) for curve in curves], 16)
+    assert group.check()
+    firsts = [next(iter(group.chunks(index)())) for index in range(len(curves))]
+    assert group._samples is None  # dropped once the last curve had its samples
+    for curve, samples in zip(curves, firsts, strict=True):
+        alone = np.concatenate(list(uniform.sample_blocks(plan(curve, CurveSpec()), 16)))
+        assert samples.tobytes() == alone.tobytes()

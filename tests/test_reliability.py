@@ -83,12 +83,13 @@ def test_an_unforeseen_exception_in_the_reader_is_an_internal_error(workdir, mon
 
 
 def test_debug_shows_the_traceback_of_an_internal_error(workdir, monkeypatch):
-    from spline_cli.curves import plan as curves
+    from spline_cli.model.cubic import PiecewiseCubic
 
     def broken(*args, **kwargs):
         raise RuntimeError("sampling broke")
 
-    monkeypatch.setattr(curves.LocalPlan, "sample_chunk", broken)
+    # what every way of sampling a piecewise cubic goes through (one curve's chunks, or many small curves together)
+    monkeypatch.setattr(PiecewiseCubic, "sample_uniform", broken)
     result = invoke("convert", "--debug", "-o", "out.csv", stdin="0 0\n1 1\n")
     assert result.exit_code == 3
     assert result.stderr.startswith("Traceback (most recent call last):\n")

@@ -12,6 +12,7 @@ options, which win over the defaults.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any, BinaryIO
@@ -27,7 +28,14 @@ from spline_cli.curves.settings import resolve as resolve_settings
 from spline_cli.model.control import ControlCurve
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
 from spline_cli.readers.files import read_curves
-from spline_cli.sampling.uniform import CHUNK_SEGMENTS, check_sample_count, sample_blocks
+from spline_cli.sampling.uniform import (
+    CHUNK_SAMPLES,
+    CHUNK_SEGMENTS,
+    SampledTogether,
+    can_sample_together,
+    check_sample_count,
+    sample_blocks,
+)
 from spline_cli.writers.csv import write_csv
 from spline_cli.writers.json import write_json
 from spline_cli.writers.sampled import SampledCurve, SvgOptions, mixed_orientations
@@ -88,45 +96,26 @@ def sample_curves(
     EAGER_SAMPLES samples are sampled here, so that their errors also come
     before any output; longer ones are sampled while they are written, a
     chunk of segments at a time, in flat memory and with the same bytes.
+    Runs of small curves of one kind are checked here and sampled when
+    written, many at a time (sampling.uniform.SampledTogether).
     """
     several = len(curves) > 1
-    sampled = []
+    sampled: list[SampledCurve | None] = []
+    batch = _Batch(curves, options, several, sampled)
     for index, curve in enumerate(curves):
         context = _describe(curve, index, several)
         try:
             spec, samples = resolve(curve, options)
             curve_plan = plan(curve, spec)
-            points, stream, total = _sampling(curve_plan, options, samples)
-            if stream is not None:
-                samples = None  # not the S*N+1 rule
-            if spec.curve_type == "polynomial" and len(curve.points) > POLYNOMIAL_WARN_POINTS:
-                degree = len(curve.points) - 1
-                warn(
-                    f"{curve.source}: {context}polynomial of degree {degree}: high-degree interpolation"
-                    " oscillates wildly between the points (the lecture's argument for splines);"
-                    " consider --type cardinal"
-                )
-            blocks = _locate(curve, context, points)
-            if options.fields is not None:  # the chosen columns, along the coordinates
-                from spline_cli.analysis.fields import field_blocks, streamed_field_blocks
-                from spline_cli.common.fields import check_fields
-
-                check_fields(options.fields, curve.dims)
-                columns = (field_blocks(curve_plan, options.fields, samples, blocks) if stream is None
-                           else streamed_field_blocks(curve_plan, options.fields, stream))
-                blocks = _locate(curve, context, columns)
-            # a short curve is sampled now, so that its errors come before any output
-            short = total <= EAGER_SAMPLES if total is not None else curve_plan.segment_count <= EAGER_STREAMED_SEGMENTS
-            if short:
-                sampled_now = np.concatenate(list(blocks()))
-                blocks, total = _already_sampled(sampled_now), sampled_now.shape[0]
+            if batch.takes(index, curve_plan, (spec, samples, curve.dims, curve.tangents is None)):
+                continue
+            batch.flush()  # its errors come first
+            sampled.append(_sample_one(curve, index, context, curve_plan, spec, samples, options, warn))
         except DataError as error:
+            batch.flush()
             error.message = context + error.message
             raise error.located(curve.source, curve.line) from None
-        label = curve.curve_id if curve.curve_id is not None else index
-        sampled.append(SampledCurve(label, blocks, curve.points, curve.dims, curve_plan.closed, total,
-                                    plan=curve_plan, samples_per_segment=samples,
-                                    y_down=curve.input_format in Y_DOWN_FORMATS))
+    batch.flush()
     dims = {curve.dims for curve in sampled}
     if len(dims) > 1:
         raise DataError(
@@ -134,6 +123,100 @@ def sample_curves(
             source=curves[0].source,
         )
     return sampled
+
+
+def _sample_one(curve: ControlCurve, index: int, context: str, curve_plan, spec: CurveSpec, samples: int,
+                options: ConvertOptions, warn: Callable[[str], None]) -> SampledCurve:
+    """One curve's SampledCurve, sampled now if it is short (its DataErrors not yet located)."""
+    points, stream, total = _sampling(curve_plan, options, samples)
+    if stream is not None:
+        samples = None  # not the S*N+1 rule
+    if spec.curve_type == "polynomial" and len(curve.points) > POLYNOMIAL_WARN_POINTS:
+        degree = len(curve.points) - 1
+        warn(
+            f"{curve.source}: {context}polynomial of degree {degree}: high-degree interpolation"
+            " oscillates wildly between the points (the lecture's argument for splines);"
+            " consider --type cardinal"
+        )
+    blocks = _locate(curve, context, points)
+    if options.fields is not None:  # the chosen columns, along the coordinates
+        from spline_cli.analysis.fields import field_blocks, streamed_field_blocks
+        from spline_cli.common.fields import check_fields
+
+        check_fields(options.fields, curve.dims)
+        columns = (field_blocks(curve_plan, options.fields, samples, blocks) if stream is None
+                   else streamed_field_blocks(curve_plan, options.fields, stream))
+        blocks = _locate(curve, context, columns)
+    # a short curve is sampled now, so that its errors come before any output
+    short = total <= EAGER_SAMPLES if total is not None else curve_plan.segment_count <= EAGER_STREAMED_SEGMENTS
+    if short:
+        sampled_now = np.concatenate(list(blocks()))
+        blocks, total = _already_sampled(sampled_now), sampled_now.shape[0]
+    return _sampled_curve(curve, index, blocks, curve_plan, total, samples)
+
+
+def _sampled_curve(curve: ControlCurve, index: int, blocks, curve_plan, total: int | None,
+                   samples: int | None) -> SampledCurve:
+    label = curve.curve_id if curve.curve_id is not None else index
+    return SampledCurve(label, blocks, curve.points, curve.dims, curve_plan.closed, total, plan=curve_plan,
+                        samples_per_segment=samples, y_down=curve.input_format in Y_DOWN_FORMATS)
+
+
+class _Batch:
+    """The run of small curves of one kind waiting to be checked together
+    (sampling.uniform.sample_together): their places in ``sampled`` are
+    filled when the run ends (another kind, a curve that is not small, or
+    enough samples)."""
+
+    def __init__(self, curves: list[ControlCurve], options: ConvertOptions, several: bool,
+                 sampled: list[SampledCurve | None]) -> None:
+        self.curves, self.options, self.several, self.sampled = curves, options, several, sampled
+        self.simple = options.fields is None and options.spacing is None and options.tolerance is None
+        self.kind: Any = None
+        self.members: list[tuple[int, Any]] = []
+        self.count = 0
+
+    def takes(self, index: int, curve_plan, kind: Any) -> bool:
+        """Add a curve to the run if it fits; False if it is sampled alone."""
+        if not (self.simple and can_sample_together(curve_plan)):
+            return False
+        samples = kind[1]
+        total = curve_plan.segment_count * samples + 1
+        if total > CHUNK_SAMPLES:
+            return False
+        check_sample_count(total, self.options.max_samples, f"{curve_plan.segment_count:,} segments x {samples}")
+        if kind != self.kind or self.count + total > CHUNK_SAMPLES:
+            self.flush()
+        self.kind = kind
+        self.members.append((index, curve_plan))
+        self.count += total
+        self.sampled.append(None)
+        return True
+
+    def flush(self) -> None:
+        """Check the run and fill in its SampledCurves; a run with a sample
+        that is not finite is sampled curve by curve, whose error names it."""
+        members, self.members, self.count = self.members, [], 0
+        if not members:
+            return
+        group = SampledTogether([curve_plan for _, curve_plan in members], self.kind[1])
+        if not group.check():
+            for index, curve_plan in members:
+                curve = self.curves[index]
+                context = _describe(curve, index, self.several)
+                try:
+                    spec, samples = resolve(curve, self.options)
+                    self.sampled[index] = _sample_one(curve, index, context, curve_plan, spec, samples,
+                                                      self.options, lambda message: None)
+                except DataError as error:
+                    error.message = context + error.message
+                    raise error.located(curve.source, curve.line) from None
+            return
+        samples = self.kind[1]
+        for position, (index, curve_plan) in enumerate(members):
+            total = curve_plan.segment_count * samples + 1
+            self.sampled[index] = _sampled_curve(self.curves[index], index, group.chunks(position), curve_plan,
+                                                 total, samples)
 
 
 def _sampling(curve_plan, options: ConvertOptions, samples: int):
@@ -232,9 +315,10 @@ def convert(
     from spline_cli.writers.atomic import atomic_output
 
     progress.phase(describe_inputs(inputs))
-    curves = read_all(inputs, input_format, options, warn)
-    progress.phase("building curves")
-    sampled = sample_curves(curves, options, warn)
+    with _collector_paused():
+        curves = read_all(inputs, input_format, options, warn)
+        progress.phase("building curves")
+        sampled = sample_curves(curves, options, warn)
     if fmt in DRAWING_FORMATS and options.svg.y_up is None and mixed_orientations(sampled):
         downs = sorted({curve.source for curve in curves if curve.input_format in Y_DOWN_FORMATS})
         warn(f"{', '.join(downs)}: SVG input has y pointing down, the other inputs up: drawing every curve with"
@@ -243,8 +327,24 @@ def convert(
         total = sum(curve.count or 0 for curve in sampled)
         progress.phase(f"writing {fmt}", total, "points")
         sampled = [replace(curve, chunks=progress.counting(curve.chunks)) for curve in sampled]
-    with atomic_output(output) as stream:
+    with atomic_output(output) as stream:  # the collector runs: svgwrite's document is made of cycles
         write_sampled(stream, sampled, fmt, options)
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """The cyclic garbage collector paused: reading and planning make a few
+    objects per curve and no cycles, and with a million small curves the
+    collector's passes over them took more time than the work itself."""
+    import gc
+
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def convert_one(job: tuple[str, str, str | None, str, ConvertOptions]) -> tuple[str | None, list[str]]:

@@ -107,3 +107,102 @@ def sample_blocks(plan: Any, samples_per_segment: int, chunk_segments: int = CHU
         last = np.asarray(plan.end_point(), dtype=float)[None, :]
     check_finite(last)
     yield last
+
+
+# ---------------------------------------------------------------- many small curves at once
+
+#: A curve of at most this many segments may be sampled with others of its kind (sample_together).
+SMALL_SEGMENTS = 256
+
+
+def can_sample_together(plan: Any) -> bool:
+    """Whether a plan is a small local one (curves.base.LocalPlan), whose
+    segments sample_together can build along with others of its kind."""
+    return getattr(plan, "padding", None) is not None and 0 < plan.segment_count <= SMALL_SEGMENTS
+
+
+def sample_together(plans: list[Any], samples_per_segment: int) -> list[np.ndarray] | None:
+    """The S*N+1 samples of each of many small curves of one kind (plans
+    from the same curve type, options and N, all with or all without
+    tangents), byte for byte what sample_blocks gives for each alone, or
+    None if any sample is not finite (then each is sampled alone, so that
+    the error names its curve).
+
+    Each plan pads its own points (its end policy); the padded rows of all
+    of them are put end to end and the type's segment function runs once
+    over them: every segment depends only on its own window of rows, so the
+    windows that straddle two curves are simply dropped.  The end points
+    are built the same way, from each curve's last rows (LocalPlan.end_point).
+    Per curve this costs a padding and a few slices instead of a dozen
+    numpy calls on tiny arrays.
+    """
+    from spline_cli.model.cubic import PiecewiseCubic
+
+    first = plans[0]
+    width, n = first.width, samples_per_segment
+    counts = np.array([plan.segment_count for plan in plans])
+    rows = [plan.padding.rows(plan.points, 0, plan.segment_count + width - 1) for plan in plans]
+    tangents = None
+    if first.tangents is not None:
+        tangents = np.concatenate([plan.padding.rows(plan.tangents, 0, plan.segment_count + width - 1)
+                                   for plan in plans])
+    starts = np.cumsum([0] + [len(block) for block in rows[:-1]])
+    with np.errstate(all="ignore"):
+        coeffs, _ = first.segments(np.concatenate(rows), tangents)
+        ends = np.repeat(counts.cumsum() - counts, counts)
+        coeffs = coeffs[np.repeat(starts, counts) + (np.arange(counts.sum()) - ends)]  # each curve's own windows
+        body = PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), coeffs[-1, 3]).sample_uniform(n)
+        last = _end_points(first, plans, rows, counts)
+    if not (np.isfinite(body).all() and np.isfinite(last).all()):
+        return None
+    samples = []
+    done = 0
+    for index, count in enumerate(counts.tolist()):
+        curve = body[done * n : (done + count) * n]
+        end = curve[:1] if plans[index].closed else last[index : index + 1]  # a loop ends exactly on its start
+        samples.append(np.concatenate([curve, end]))
+        done += count
+    return samples
+
+
+def _end_points(first: Any, plans: list[Any], rows: list[np.ndarray], counts: np.ndarray) -> np.ndarray:
+    """P_{S-1}(1) of each open curve (rows of closed ones are unused): for
+    two-point windows the padded row S, for four-point windows the constant
+    term of one more window, its missing fourth row a copy of the third (it
+    has weight 0), as LocalPlan.end_point."""
+    if first.width == 2:
+        return np.stack([block[count] for block, count in zip(rows, counts.tolist(), strict=True)])
+    tails = np.stack([block[count : count + 3] for block, count in zip(rows, counts.tolist(), strict=True)])
+    tails = np.concatenate([tails, tails[:, -1:]], axis=1)  # (curves, 4, dims)
+    coeffs, _ = first.segments(tails.reshape(-1, tails.shape[2]), None)
+    return coeffs[::4, 3]
+
+
+class SampledTogether:
+    """Small curves of one kind (see sample_together), checked together
+    when made and sampled together again when the first of them is written;
+    the samples of the group are dropped once its last curve has had them,
+    so only one group's samples are held at a time."""
+
+    def __init__(self, plans: list[Any], samples_per_segment: int) -> None:
+        self.plans, self.samples_per_segment = plans, samples_per_segment
+        self._samples: list[np.ndarray] | None = None
+
+    def check(self) -> bool:
+        """Whether every sample of every curve is finite."""
+        return sample_together(self.plans, self.samples_per_segment) is not None
+
+    def samples(self, index: int) -> np.ndarray:
+        """The S*N+1 samples of curve ``index`` of the group."""
+        if self._samples is None:
+            self._samples = sample_together(self.plans, self.samples_per_segment)
+            if self._samples is None:  # pragma: no cover - check() said they are finite
+                raise RuntimeError("samples checked as finite are not")
+        samples = self._samples[index]
+        if index == len(self.plans) - 1:
+            self._samples = None
+        return samples
+
+    def chunks(self, index: int):
+        """A factory of curve ``index``'s blocks (SampledCurve.chunks)."""
+        return lambda: iter((self.samples(index),))
