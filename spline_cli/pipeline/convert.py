@@ -180,6 +180,11 @@ class _Batch:
         """Add a curve to the run if it fits; False if it is sampled alone."""
         if not (self.simple and can_sample_together(curve_plan)):
             return False
+        with np.errstate(over="ignore", invalid="ignore"):
+            # points near the top of double range take the single path, whose
+            # linear and polynomial pieces avoid overflowing differences
+            if not np.isfinite(np.diff(self.curves[index].points, axis=0)).all():
+                return False
         samples = kind[1]
         total = curve_plan.segment_count * samples + 1
         if total > CHUNK_SAMPLES:
