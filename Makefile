@@ -24,9 +24,9 @@ $(TEST_STAMP): $(STAMP)
 demo: $(STAMP)
 	$(BIN)/python samples/run_cases.py build
 
-## test: the whole test suite
+## test: the whole test suite, spread over the cores there are (pytest-xdist)
 test: $(TEST_STAMP)
-	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n auto
 
 ## fuzz: the property tests of issue 4 with many random examples (SPLINE_FUZZ_EXAMPLES each, default 5000)
 fuzz: $(TEST_STAMP)

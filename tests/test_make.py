@@ -60,7 +60,7 @@ def test_make_test_on_a_fresh_clone_is_one_command_that_installs_the_test_extras
     commands = planned(fresh_clone, "test")
     assert commands[0] == "python3 -m venv .venv"
     assert ".venv/bin/pip install --quiet -e '.[test]'" in commands
-    assert commands[-1] == "OPENBLAS_NUM_THREADS=1 .venv/bin/python -m pytest -q"
+    assert commands[-1] == "OPENBLAS_NUM_THREADS=1 .venv/bin/python -m pytest -q -n auto"
 
 
 @needs_make
@@ -71,7 +71,7 @@ def test_make_test_after_make_demo_adds_only_the_test_extras(fresh_clone):
     assert planned(fresh_clone, "demo") == [".venv/bin/python samples/run_cases.py build"]
     assert planned(fresh_clone, "test") == [".venv/bin/pip install --quiet -e '.[test]'",
                                             "touch .venv/.installed-test",
-                                            "OPENBLAS_NUM_THREADS=1 .venv/bin/python -m pytest -q"]
+                                            "OPENBLAS_NUM_THREADS=1 .venv/bin/python -m pytest -q -n auto"]
 
 
 def test_ci_runs_exactly_the_readme_test_command():
