@@ -61,6 +61,11 @@ from spline_cli.model.numerics import norms
 SEARCH_HALVINGS = 11
 #: Grid decades below the problem's scale (where the spline interpolates).
 DECADES_BELOW = 4
+#: Decades the grid may go on down while GCV still falls at its bottom (data with little noise).
+DECADES_FURTHER_BELOW = 12
+#: The walk down ends at a decade that improves GCV by less than this part (the rest is smaller still:
+#: below the scale GCV nears its limit, interpolation, tenfold faster each decade).
+FALLING = 1e-4
 #: Grid decades above the scale, beyond 4 per digit of the knot count (where it is a line).
 DECADES_ABOVE = 4
 
@@ -319,11 +324,14 @@ def _choose_by_gcv(system: _System) -> tuple[float, float]:
     (which can only shrink) is seen to go the wrong way.  Then, around the
     grid's best, halvings of the interval in log lam: the best of its two
     ends, midpoint and quarter points becomes the middle of an interval half
-    as long.  Ties go to the smaller lam; the order is fixed.
+    as long.  Where GCV still falls at the grid's bottom (data with little
+    noise), the grid goes on down while a decade improves GCV by FALLING or
+    more, up to DECADES_FURTHER_BELOW decades.
+    Ties go to the smaller lam; the order is fixed.
     """
     knots = system.knots
     n = knots.t.shape[0]
-    limit = knots.tau.shape[0] - system.r0.shape[0]  # tr A as lam -> infinity: 2 open, 1 closed
+    limit = 1 if system.closed else 2  # tr A as lam -> infinity: the line, or (closed) the mean
     lam = system.scale()
     for _ in range(DECADES_BELOW):
         lam = lam / 10.0
@@ -346,6 +354,16 @@ def _choose_by_gcv(system: _System) -> tuple[float, float]:
         lam = lam * 10.0
     if not grid:
         raise ValueError("the smoothing amount cannot be chosen by GCV here (the system is too ill-conditioned)")
+    best = min(range(len(grid)), key=lambda i: (tried[grid[i]], i))
+    lam = grid[0]
+    for _ in range(DECADES_FURTHER_BELOW if best == 0 else 0):  # still falling at the bottom: walk on down
+        lam = lam / 10.0
+        score = system.gcv(lam)[0]
+        falling = score < tried[grid[0]] * (1.0 - FALLING)
+        grid.insert(0, lam)
+        tried[lam] = score
+        if not falling:
+            break
     best = min(range(len(grid)), key=lambda i: (tried[grid[i]], i))
     # the interval [low, high] in log lam around the best point, its middle at it
     low, middle, high = grid[max(best - 1, 0)], grid[best], grid[min(best + 1, len(grid) - 1)]
