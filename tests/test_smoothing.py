@@ -381,6 +381,25 @@ def test_bad_input_is_one_clear_line(points, options, message):
     assert message in text and "\n" not in text and "np." not in text
 
 
+def test_units_of_powers_of_two_change_nothing_but_the_units():
+    """Down to the last bit, and near both ends of double range: t scaled by
+    2^90 scales lam by 2^270, y scaled by 2^-1000 scales the values."""
+    x, y = noisy(50, seed=60)
+    fit = smooth(np.column_stack([x, y]), over_x=True, closed=False, lam=None)
+    scaled = smooth(np.column_stack([x * 2.0**90, y * 2.0**-1000]), over_x=True, closed=False, lam=None)
+    assert scaled.lam == fit.lam * 2.0**270
+    assert np.array_equal(scaled.values[:, 1], fit.values[:, 1] * 2.0**-1000)
+    assert np.array_equal(scaled.slopes[:, 1], fit.slopes[:, 1] * 2.0**-1090)
+    huge = smooth(np.column_stack([x, y * 2.0**1000]), over_x=True, closed=False, lam=None)
+    assert huge.lam == fit.lam and np.array_equal(huge.values[:, 1], fit.values[:, 1] * 2.0**1000)
+
+
+def test_a_smoothing_amount_beyond_double_range_is_an_error():
+    x, y = noisy(50, seed=61)
+    with pytest.raises(ValueError, match="out of the range of double precision numbers"):
+        smooth(np.column_stack([x * 2.0**-500, y]), over_x=True, closed=False, lam=None)
+
+
 def test_three_points_are_enough():
     fit = smooth(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]), over_x=True, closed=False, lam=None)
     assert np.isfinite(fit.values).all() and np.isfinite(fit.gcv)

@@ -51,7 +51,7 @@ sqrt, never by a power, so that the chosen lam is the same on every CPU.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -118,13 +118,34 @@ def smooth(points: np.ndarray, *, over_x: bool, closed: bool, lam: float | None)
     if bad.size:
         raise ValueError(f"point {int(bad[0]) + 1} is not finite (NaN or infinity)")
     knots = _knots(points, over_x, closed)
-    system = _System(knots)
+    # Solved in units of powers of two (exact: the same digits as unscaled wherever those stay in range),
+    # so that no h^3, 1 / h^2 or RSS overflows or underflows for data near the ends of double range.
+    # (the knots' means and spread already are: see _knots)
+    span = float(knots.tau[-1] - knots.tau[0]) if knots.period is None else knots.period
+    exponent_t, exponent_y = _exponent(span / knots.tau.shape[0]), knots.exponent_y
+    scaled = replace(knots, tau=np.ldexp(knots.tau, -exponent_t),
+                     period=None if knots.period is None else math.ldexp(knots.period, -exponent_t))
+    system = _System(scaled)
     gcv = None
-    if lam is None:
-        lam, gcv = _choose_by_gcv(system)
-    g, gamma, _, _ = system.solve(lam)
-    slopes = _slopes(knots, g, gamma)
-    values, slopes = g[knots.group], slopes[knots.group]
+    out_of_range = ValueError("the smoothing amount (in units of t cubed) is out of the range of double precision "
+                              "numbers for this spacing of the points")
+    try:
+        if lam is None:
+            lam_scaled, score = _choose_by_gcv(system)
+            lam = math.ldexp(lam_scaled, 3 * exponent_t)
+            if lam == 0.0:
+                raise out_of_range
+            try:
+                gcv = math.ldexp(score, 2 * exponent_y)
+            except OverflowError:  # the data's squares are beyond double range, and so is GCV
+                gcv = math.inf
+        else:
+            lam_scaled = math.ldexp(lam, -3 * exponent_t)
+    except OverflowError:
+        raise out_of_range from None
+    g, gamma, _, _ = system.solve(lam_scaled)
+    slopes = np.ldexp(_slopes(scaled, g, gamma), exponent_y - exponent_t)[knots.group]
+    values = np.ldexp(g, exponent_y)[knots.group]
     if over_x:
         values = np.concatenate([points[:, :1], values], axis=1)
         slopes = np.concatenate([np.ones((points.shape[0], 1)), slopes], axis=1)
@@ -139,8 +160,9 @@ class _Knots:
 
     t: (n,) every point's parameter; tau: (m,) the knots, increasing
     strictly; group: (n,) the knot of every point; weight: (m,) the number
-    of points at each knot; mean: (m, k) their mean (the smoothed columns);
-    within: the sum of squares of the points about their knot's mean;
+    of points at each knot; mean: (m, k) their mean (the smoothed columns)
+    and within: the sum of squares of the points about it, both in units of
+    2^exponent_y (the power of two just above the largest |coordinate|);
     period: the period of a closed curve, else None.
     """
 
@@ -151,6 +173,7 @@ class _Knots:
     mean: np.ndarray
     within: float
     period: float | None
+    exponent_y: int
 
 
 def _knots(points: np.ndarray, over_x: bool, closed: bool) -> _Knots:
@@ -187,11 +210,13 @@ def _knots(points: np.ndarray, over_x: bool, closed: bool) -> _Knots:
             least, what, got = (4 if closed else 3), "distinct points", m
         raise ValueError(f"smoothing a{' closed' if closed else 'n open'} curve needs at least {least} {what} "
                          f"(got {got})")
+    exponent_y = _exponent(np.max(np.abs(data)))
+    data = np.ldexp(data, -exponent_y)  # exact
     first = np.full(m, n, dtype=np.intp)
     np.minimum.at(first, group, np.arange(n))
     tau = t[first]
     if m == n:
-        return _Knots(t, tau, group, np.ones(m), data.copy(), 0.0, period)
+        return _Knots(t, tau, group, np.ones(m), data, 0.0, period, exponent_y)
     weight = np.zeros(m)
     np.add.at(weight, group, 1.0)
     total = np.zeros((m, data.shape[1]))
@@ -199,7 +224,13 @@ def _knots(points: np.ndarray, over_x: bool, closed: bool) -> _Knots:
     mean = total / weight[:, None]
     spread = data - mean[group]
     within = _total(spread * spread)
-    return _Knots(t, tau, group, weight, mean, within, period)
+    return _Knots(t, tau, group, weight, mean, within, period, exponent_y)
+
+
+def _exponent(value: float) -> int:
+    """e with 2^(e-1) <= |value| < 2^e (0 for 0 or a value out of range)."""
+    value = abs(float(value))
+    return math.frexp(value)[1] if np.isfinite(value) and value > 0.0 else 0
 
 
 def _total(values: np.ndarray) -> float:
