@@ -12,7 +12,7 @@ those of t cubed (the data's units cancel); lam = 0 interpolates (the
 natural cubic spline), lam -> infinity tends to the least-squares line.
 
 Reinsch's algorithm, in the notation of Green & Silverman, *Nonparametric
-Regression and Generalized Linear Models* (1994), sections 2.1-2.3 and 3.3:
+Regression and Generalized Linear Models* (1994), chapters 2 and 3:
 with h_i = t_{i+1} - t_i, the values g and second derivatives gamma of a
 natural cubic spline at its knots satisfy Q^T g = R gamma (Q: the second
 divided differences, R: tridiagonal, r_jj = (h_{j-1} + h_j) / 3,
@@ -46,6 +46,10 @@ RSS summed over the coordinates (they share A): a grid of decades around
 the problem's own scale, then a search by halving in log lam around the
 best decade.  Each lam the search tries is made from the last by * / and
 sqrt, never by a power, so that the chosen lam is the same on every CPU.
+
+The system is set up in units of powers of two of t and of the data (exact:
+the same digits as without them), so that h^3, 1 / h^2 and the squares of
+RSS stay in range for data near either end of double range.
 """
 
 from __future__ import annotations
@@ -349,10 +353,10 @@ def _choose_by_gcv(system: _System) -> tuple[float, float]:
     limit, the least-squares line or, closed, the mean).  The walk ends
     early once no larger lam can do better (RSS only grows with lam and
     n - tr A stays below n - limit, so n RSS(lam) / (n - limit)^2 bounds
-    GCV above lam), once tr A is within 0.01 of that limit, or where the solution
-    loses accuracy: for lam / h^3 beyond about (knots)^4 / eps^(1/2) B is
-    too ill-conditioned, and RSS (which can only grow with lam) or tr A
-    (which can only shrink) is seen to go the wrong way.  Then, around the
+    GCV above lam), once tr A is within 0.01 of that limit, or where the
+    solve loses accuracy (very heavy smoothing of many knots leaves B too
+    ill-conditioned), seen as RSS (which can only grow with lam) or tr A
+    (which can only shrink) going the wrong way.  Then, around the
     grid's best, halvings of the interval in log lam: the best of its two
     ends, midpoint and quarter points becomes the middle of an interval half
     as long.  Where GCV still falls at the grid's bottom (data with little
