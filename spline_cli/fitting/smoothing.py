@@ -85,8 +85,13 @@ class SmoothFit:
     (n, d) the smoothed points (over x, column 0 is x itself).  slopes:
     (n, d) d/dt at the knots (over x, column 0 is 1).  lam: the smoothing
     amount used.  gcv: the GCV score at lam when lam was chosen by GCV, else
-    None.  For a closed curve the last piece runs from the last point back
-    to the first, over one period (see ``smooth``).
+    None.
+
+    Closed: the closing piece runs from the last row back to the first, to
+    the parameter t[0] + P (P the period).  Over x, and for a parametric
+    curve whose last point repeats the first, the last row is that point
+    already (t[-1] = t[0] + P, values[-1] = values[0]); otherwise the
+    closing piece is one more, of length P - t[-1] = |p_{n-1} - p_0|.
     """
 
     t: np.ndarray
