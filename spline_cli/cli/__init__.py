@@ -5,6 +5,7 @@
     options.py   the option groups (curve, SVG, sampling) as decorators
     convert.py   ``spline-cli convert``
     commands.py  ``spline-cli info`` and ``spline-cli diff``
+    fit.py       ``spline-cli fit``
     helptext.py  the examples at the end of each --help
 
 numpy and the library are imported inside the commands, never at start-up.
@@ -13,8 +14,9 @@ numpy and the library are imported inside the commands, never at start-up.
 from spline_cli.cli.app import cli, main
 from spline_cli.cli.commands import diff, info
 from spline_cli.cli.convert import convert
+from spline_cli.cli.fit import fit
 
-for _command in (convert, diff, info):
+for _command in (convert, diff, fit, info):
     cli.add_command(_command)
 
 __all__ = ["cli", "main"]

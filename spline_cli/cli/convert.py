@@ -121,7 +121,7 @@ def convert(ctx: click.Context, inputs, settings, input_format, columns, output_
     choice = column_choice(columns)
     inputs = list(inputs) or ["-"]
     fmt, targets = _check_options(inputs, output, out_dir, output_format, sampling, fields, explicit)
-    _check_drawing(fmt, svg, targets is None and _goes_to_terminal(output))
+    check_drawing(fmt, svg, targets is None and goes_to_terminal(output))
     with exit_codes(debug):
         from spline_cli.pipeline.convert import ConvertOptions
         from spline_cli.pipeline.progress import reporter, wanted
@@ -144,24 +144,24 @@ def _check_options(inputs: list[str], output: str | None, out_dir: str | None, o
                    explicit: frozenset[str]) -> tuple[str, list[tuple[str, str]] | None]:
     """The usage errors, before anything is read.  Returns the output format
     and, with --out-dir, the (input, output) pairs (else None)."""
-    _check_sampling(sampling["spacing"], sampling["tolerance"], explicit)
+    check_sampling(sampling["spacing"], sampling["tolerance"], explicit)
     check_distinct_inputs(inputs)
     if out_dir is not None and output is not None:
         raise click.UsageError("use either -o/--output or --out-dir, not both")
-    _check_fields_format(fields, output_format)
+    check_fields_format(fields, output_format)
     if out_dir is not None:
         fmt = output_format or "csv"
         return fmt, _batch_targets(inputs, out_dir, fmt)
-    _check_not_an_input(output, inputs)
+    check_not_an_input(output, inputs)
     try:
         fmt = output_format or output_format_of(output)
     except ValueError as error:
         raise click.UsageError(f"{error}; or say --to {'|'.join(CONVERT_FORMATS)}") from None
-    _check_fields_format(fields, fmt)
+    check_fields_format(fields, fmt)
     return fmt, None
 
 
-def _check_sampling(spacing: float | None, tolerance: float | None, explicit: frozenset[str]) -> None:
+def check_sampling(spacing: float | None, tolerance: float | None, explicit: frozenset[str]) -> None:
     """--samples, --spacing and --tolerance are three ways to sample: one at a time."""
     if spacing is not None and tolerance is not None:
         raise click.UsageError("use either --spacing or --tolerance, not both")
@@ -169,12 +169,12 @@ def _check_sampling(spacing: float | None, tolerance: float | None, explicit: fr
         raise click.UsageError("-n/--samples cannot be combined with --spacing or --tolerance")
 
 
-def _check_fields_format(fields: tuple[str, ...] | None, fmt: str | None) -> None:
+def check_fields_format(fields: tuple[str, ...] | None, fmt: str | None) -> None:
     if fields is not None and fmt in DRAWING_FORMATS:
         raise click.UsageError(f"--fields applies to CSV and JSON output, not {fmt.upper()}")
 
 
-def _check_drawing(fmt: str, svg: dict, on_terminal: bool) -> None:
+def check_drawing(fmt: str, svg: dict, on_terminal: bool) -> None:
     """The drawing options that cannot go together, and no PNG onto a terminal."""
     if svg["aspect"] == "fill" and fmt in DRAWING_FORMATS:
         if svg["width"] is None or svg["height"] is None:
@@ -196,7 +196,7 @@ def _standard_stream_of(output: str | None) -> object | None:
     return {1: sys.stdout, 2: sys.stderr}.get(descriptor) if descriptor is not None else None
 
 
-def _goes_to_terminal(output: str | None) -> bool:
+def goes_to_terminal(output: str | None) -> bool:
     """Whether the output would be written onto a terminal: standard output
     or a descriptor that is one, or a terminal named by its path (/dev/tty)."""
     from spline_cli.writers.atomic import open_descriptor
@@ -218,7 +218,7 @@ def _goes_to_terminal(output: str | None) -> bool:
         os.close(opened)
 
 
-def _check_not_an_input(output: str | None, inputs: list[str]) -> None:
+def check_not_an_input(output: str | None, inputs: list[str]) -> None:
     if output is None or output == "-" or not os.path.exists(output):
         return
     for path in inputs:
@@ -278,7 +278,7 @@ def _batch_targets(inputs: list[str], out_dir: str, fmt: str) -> list[tuple[str,
     except ValueError as error:
         raise click.UsageError(str(error)) from None
     for _path, target in targets:
-        _check_not_an_input(target, inputs)
+        check_not_an_input(target, inputs)
     return targets
 
 

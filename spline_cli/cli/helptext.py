@@ -55,6 +55,15 @@ Examples:
   spline-cli convert --out-dir out/ --to svg data/*.csv && spline-cli convert pts.csv -o out/pts.csv
   spline-cli diff golden/ out/
 """,
+    "fit": f"""\b
+Examples:
+  # a pipeline: a sine wave fitted within 0.05, its control points sampled by convert
+  {SINE} | spline-cli fit --tolerance 0.05 --to points | spline-cli convert -t hermite | head -n 3
+  # a batch: every CSV file in data/ fitted, one JSON file of control points
+  spline-cli fit --tolerance 0.1 --to points -o fits.json data/*.csv
+  # a golden check: the fit of a file, byte for byte as last time
+  spline-cli fit pts.csv --tolerance 0.1 -o fit.csv && spline-cli fit pts.csv --tolerance 0.1 | cmp - fit.csv
+""",
     "info": f"""\b
 Examples:
   # a pipeline: how smooth is a B-spline through a sine wave?

@@ -9,9 +9,10 @@ command the group's values as one dict (no numpy here):
                       ``svg`` (the fields of writers.sampled.SvgOptions);
                       convert (SVG and PNG output)
     sampling_options  --spacing, --tolerance as ``sampling`` (the fields of
-                      ConvertOptions); convert
+                      ConvertOptions); convert (fit: SAMPLING's --spacing
+                      and its own --sample-tolerance)
     column_options    --columns, --tangent-columns, --id-column as
-                      ``columns`` (read with ``column_choice``); convert and info
+                      ``columns`` (read with ``column_choice``); convert, info and fit
 
 A group's options appear in --help in the order declared here.
 """
@@ -126,14 +127,16 @@ svg_options = option_group("svg", {
                                help="SVG/PNG: fill the view box with this colour (default: transparent)."),
 })
 
-sampling_options = option_group("sampling", {
+#: --spacing and --tolerance, the other two ways to sample (``fit`` names the second --sample-tolerance).
+SAMPLING = {
     "spacing": click.option("--spacing", type=FiniteFloat(0.0, low_open=True), metavar="D",
                             help="Sample at equal arc-length steps D along the whole curve, ending on its end point"
                                  " (not with -n)."),
     "tolerance": click.option("--tolerance", type=FiniteFloat(0.0, low_open=True), metavar="E",
                               help="Adaptive sampling: as few points as keep the polyline within E of the curve"
                                    " (not with -n)."),
-})
+}
+sampling_options = option_group("sampling", SAMPLING)
 
 column_options = option_group("columns", {
     "columns": click.option("--columns", type=ColumnList(), metavar="X,Y[,Z]",

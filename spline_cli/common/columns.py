@@ -51,9 +51,11 @@ class ColumnChoice:
             raise ValueError("--tangent-columns: choose at least 2 tangent columns (dx,dy), or none")
         if self.curve_id is not None and len(self.curve_id) > 1:
             raise ValueError("--id-column: choose one column")
-        if self.coordinates is not None and self.tangents and len(self.tangents) != len(self.coordinates):
+        if (self.coordinates is not None and self.tangents
+                and len(self.tangents) not in (len(self.coordinates), 2 * len(self.coordinates))):
             raise ValueError(f"--tangent-columns: {len(self.tangents)} tangent columns for"
-                             f" {len(self.coordinates)} coordinates (choose as many)")
+                             f" {len(self.coordinates)} coordinates (choose as many, or twice as many:"
+                             " leaving then arriving)")
 
     def options(self) -> tuple[tuple[str, tuple[Spec, ...] | None], ...]:
         """(option name, choice) for each of the three."""

@@ -87,3 +87,6 @@ def output_format_of(path: str | None) -> str:
 def coordinate_names(dims: int) -> list[str]:
     """Column names for dims coordinates: x, y, z, then x4, x5, ..."""
     return [COORDINATE_NAMES[i] if i < 3 else f"x{i + 1}" for i in range(dims)]
+
+#: spline-cli fit: a turn of the data sharper than this many degrees is a corner (no G1 joint there).
+DEFAULT_CORNER_ANGLE = 90.0

@@ -2,6 +2,10 @@
 other interpolating types hand their tangents to (as scipy's
 CubicHermiteSpline): [u^3 u^2 u 1] . M_Hermite . [p_k, p_k+1, D_k, D_k+1].
 
+A point may carry two tangents, the one leaving it and the one arriving
+there (columns dx, dy, dx_in, dy_in; JSON "tangents_in"): the curve is then
+G1 or C0 at that joint, as a fit's pieces meet (spline_cli.fitting).
+
 Over x (--knots x, spline_cli.curves.over_x) a tangent is read as a slope:
 (dx, dy) gives dy/dx = dy / dx (its length and sense do not count, dx must
 not be 0), and segment k's tangents per unit of u are h_k (1, dy/dx).
@@ -30,7 +34,15 @@ def hermite_segments(
 
 
 def hermite_pairs(points: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    coeffs = hermite_segments(points[:-1], points[1:], tangents[:-1], tangents[1:])
+    """Segments between consecutive points: (m - 1, 4, dims) and h_k = 1.
+
+    tangents: (m, dims), one tangent D_k per point, or (m, 2 dims): the
+    tangent leaving each point, then the one arriving there (dx, dy,
+    dx_in, dy_in), so that segment k is built from D_k^out and D_{k+1}^in:
+    a joint that is G1 or C0 only (a fit's, spline-cli fit) is exact."""
+    dims = points.shape[1]
+    leaving, arriving = (tangents, tangents) if tangents.shape[1] == dims else (tangents[:, :dims], tangents[:, dims:])
+    coeffs = hermite_segments(points[:-1], points[1:], leaving[:-1], arriving[1:])
     return coeffs, np.ones(coeffs.shape[0])
 
 
@@ -77,9 +89,13 @@ def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     points = curve.points
     if curve.tangents is None:
         raise DataError('hermite needs tangents (dx, dy columns, --tangent-columns, or a JSON "tangents" list)')
-    if tuple(curve.tangents.shape) != tuple(points.shape):
+    two_sided = curve.tangents.shape[1] == 2 * points.shape[1] and len(curve.tangents) == len(points)
+    if tuple(curve.tangents.shape) != tuple(points.shape) and not two_sided:
         raise DataError(f"hermite needs one tangent per point: {len(curve.tangents)} tangents for {len(points)} points")
     if spec.knots == "x":
+        if two_sided:
+            raise DataError("hermite with --knots x reads one slope per point: incoming tangents (dx_in, dy_in)"
+                            " need --knots uniform")
         check_increasing_x(curve, "hermite with --knots x")
         _check_slopes(curve)
         return LocalPlan(points, curve.tangents, pair_padding(False), 2, slope_pairs, segments, False,

@@ -30,7 +30,7 @@ from spline_cli.readers.sources import Warn, decode_text, drop_byte_order_mark, 
 MAX_JSON_BYTES = 1 << 30
 JSON_TOO_LARGE = "JSON input is larger than 1 GiB; use CSV for data this large"
 CURVE_OPTION_KEYS = ("type", "tension", "alpha", "ends", "knots", "samples")
-CURVE_KEYS = {"points", "tangents", "id", *CURVE_OPTION_KEYS}
+CURVE_KEYS = {"points", "tangents", "tangents_in", "id", *CURVE_OPTION_KEYS}
 
 
 def load_json(data: bytes | str) -> Any:
@@ -63,7 +63,7 @@ _WHITESPACE = b" \t\n\r"
 #: A string (skipped whole) or the start of a list of lists, outside strings.
 _STRING_OR_TABLE = re.compile(rb'"(?:[^"\\]|\\.)*+"|\[(?=[ \t\n\r]*\[)', re.DOTALL)
 #: Keys whose values are point lists (the JSON shapes, GeoJSON coordinates at any depth).
-POINT_KEYS = ("points", "tangents")
+POINT_KEYS = ("points", "tangents", "tangents_in")
 COORDINATES = "coordinates"
 
 
@@ -436,6 +436,16 @@ def _json_curve(item: dict, prefix: str, warn: Warn, columns: ColumnChoice) -> C
                 f"{prefix}tangents: {tangents.shape[0]} tangents of {tangents.shape[1]} numbers"
                 f" for {points.shape[0]} points of {points.shape[1]}"
             )
+    if item.get("tangents_in") is not None and columns.tangents != ():
+        if tangents is None or tangents.shape != points.shape:
+            raise DataError(f'{prefix}tangents_in: incoming tangents need "tangents" (the leaving ones) beside them')
+        arriving = json_rows(item["tangents_in"], prefix + "tangents_in")
+        if arriving.shape != points.shape:
+            raise DataError(
+                f"{prefix}tangents_in: {arriving.shape[0]} tangents of {arriving.shape[1]} numbers"
+                f" for {points.shape[0]} points of {points.shape[1]}"
+            )
+        tangents = np.concatenate([tangents, arriving], axis=1)
     for key in item:
         if key not in CURVE_KEYS and key != "curves":
             warn(f"ignoring unknown key {prefix}{shortened(key)}")

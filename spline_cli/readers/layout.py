@@ -18,9 +18,11 @@ from spline_cli.common.errors import DataError, shortened, shown
 from spline_cli.common.names import COORDINATE_NAMES
 
 TANGENT_NAMES = ("dx", "dy", "dz")
+#: The tangents arriving at each point, beside the ones leaving it (a fit's G1 joints).
+INCOMING_NAMES = ("dx_in", "dy_in", "dz_in")
 ID_NAMES = ("curve", "id")
 #: The names that make a first row mixing numbers and words a header.
-HEADER_NAMES = frozenset((*COORDINATE_NAMES, *TANGENT_NAMES, *ID_NAMES))
+HEADER_NAMES = frozenset((*COORDINATE_NAMES, *TANGENT_NAMES, *INCOMING_NAMES, *ID_NAMES))
 #: How many names a message lists before it says how many more there are.
 LISTED_NAMES = 12
 
@@ -151,9 +153,15 @@ def header_layout(names: list[str], choice: ColumnChoice, records: bool = False,
         taken.update(coordinates)
     if choice.tangents is None:
         tangents = _tangents_by_name(by_name, len(coordinates), records)
-    if tangents is not None and len(tangents) != len(coordinates):
-        raise DataError(f"--tangent-columns: {len(tangents)} tangent columns for {len(coordinates)} coordinates")
+    check_tangent_count(tangents, coordinates)
     return Layout(len(names), coordinates, tangents, curve_id)
+
+
+def check_tangent_count(tangents: tuple[int, ...] | None, coordinates: tuple[int, ...]) -> None:
+    """As many tangent columns as coordinates, or twice as many (leaving, then arriving)."""
+    if tangents is not None and len(tangents) not in (len(coordinates), 2 * len(coordinates)):
+        raise DataError(f"--tangent-columns: {len(tangents)} tangent columns for {len(coordinates)} coordinates"
+                        f" (choose {len(coordinates)}, or {2 * len(coordinates)}: leaving then arriving)")
 
 
 def _coordinates_by_name(columns: _Columns, by_name, taken: set[int], curve_id: int | None,
@@ -180,15 +188,24 @@ def _coordinates_by_name(columns: _Columns, by_name, taken: set[int], curve_id: 
 
 
 def _tangents_by_name(by_name, dims: int, records: bool) -> tuple[int, ...] | None:
-    """dx, dy (and dz) for as many coordinates, if the header has them."""
-    wanted = TANGENT_NAMES[:dims]
-    found = [by_name(name) for name in wanted]
-    if all(index is None for index in found):
-        return None
-    if any(index is None for index in found) or len(wanted) != dims:
-        what = "keys" if records else "columns"
-        raise DataError(f"tangent {what} must be {', '.join(wanted)} to match the coordinates"
-                        " (or choose them with --tangent-columns, or --tangent-columns none)")
+    """dx, dy (and dz) for as many coordinates, if the header has them, then
+    dx_in, dy_in (and dz_in) if it has those too."""
+    what = "keys" if records else "columns"
+    found = []
+    for names in (TANGENT_NAMES, INCOMING_NAMES):
+        wanted = names[:dims]
+        indices = [by_name(name) for name in wanted]
+        if all(index is None for index in indices):
+            if names is INCOMING_NAMES:
+                break
+            if any(by_name(name) is not None for name in INCOMING_NAMES[:dims]):
+                raise DataError(f"tangent {what} {', '.join(INCOMING_NAMES[:dims])} need"
+                                f" {', '.join(TANGENT_NAMES[:dims])} beside them")
+            return None
+        if any(index is None for index in indices) or len(wanted) != dims:
+            raise DataError(f"tangent {what} must be {', '.join(wanted)} to match the coordinates"
+                            " (or choose them with --tangent-columns, or --tangent-columns none)")
+        found += indices
     return tuple(found)
 
 
@@ -228,6 +245,5 @@ def headerless_layout(width: int, choice: ColumnChoice, hermite: bool,
             coordinates = rest
             if len(coordinates) < 2:
                 raise DataError("need at least 2 coordinates per point (x, y)")
-    if tangents is not None and len(tangents) != len(coordinates):
-        raise DataError(f"--tangent-columns: {len(tangents)} tangent columns for {len(coordinates)} coordinates")
+    check_tangent_count(tangents, coordinates)
     return Layout(width, coordinates, tangents, curve_id)

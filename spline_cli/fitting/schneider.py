@@ -1,0 +1,348 @@
+"""One cubic Bézier through a run of points, for many runs at once.
+
+The step of Schneider's method (*An Algorithm for Automatically Fitting
+Digitized Curves*, Graphics Gems, 1990): chord-length parameters u_i, the
+least-squares Bézier with P0 and P3 on the run's end points, then Newton's
+method moving each u_i towards the nearest point of the curve, and again.
+
+A batch holds C runs, each its own points: run c is data[c, :lengths[c]].
+Everything is computed on padded (C, L) arrays whose rows past a run's
+length weigh nothing, and every sum is sequential (np.add.accumulate along
+the points, numerics.sum_of_products across coordinates), so a run's result
+depends neither on the other runs of its batch nor on the CPU.
+
+Each end's tangent is fixed (a unit direction: P1 = P0 + alpha t0 with
+alpha > 0, so that a joint with the piece before is G1) or free (a row of
+NaN: P1 anywhere, at the start of a curve or after a corner).  Both are one
+linear least-squares problem in the unknowns y of P1 = P0 + M1 y1 and P2 =
+P3 + M2 y2, M the identity for a free end and the tangent for a fixed one,
+solved by Gaussian elimination written out (no LAPACK: the same digits
+everywhere).  A run's error is the largest distance from one of its points
+to the curve at that point's parameter: an upper bound on its distance to
+the curve.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from spline_cli.model.numerics import norms, sequential_sum, sum_of_products
+
+#: Least-squares solves (each followed by Newton steps) per run, at most.
+ITERATIONS = 8
+#: A run whose error after its second solve exceeds this many tolerances,
+#: or after a later one HOPELESS, is given up (Schneider's
+#: "iteration error" is 4 E): only a matter of speed.
+HOPELESS_FIRST = 64.0
+HOPELESS = 8.0
+#: ... and a run that improves by less than this factor over two solves.
+STALLED = 0.995
+#: The weight of the distance along the curve against the distance across
+#: it, after the first solve (squared distance minimisation, in the form of
+#: Wang, Pottmann and Liu 2006: the tangent distance plus a little of the
+#: point distance converges in a few solves where the point distance alone
+#: creeps).
+TANGENTIAL = 0.02
+#: The pull towards Schneider's heuristic tangents, relative to the points' weight.
+RIDGE = 1e-9
+
+
+@dataclass
+class Fits:
+    """The outcome for each of C runs.
+
+    ok: (C,) whether the run is within the tolerance; controls: (C, 4, dims)
+    the Bézier control points P0..P3 of the best fit found; error: (C,) its
+    largest point-to-curve distance bound.
+    """
+
+    ok: np.ndarray
+    controls: np.ndarray
+    error: np.ndarray
+
+
+def bernstein(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The cubic Bernstein polynomials (1-u)^3, 3u(1-u)^2, 3u^2(1-u), u^3 at u."""
+    v = 1.0 - u
+    return v * v * v, 3.0 * u * v * v, 3.0 * u * u * v, u * u * u
+
+
+def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tangents: np.ndarray,
+             end_tangents: np.ndarray) -> Fits:
+    """Fit one cubic to each run data[c, :lengths[c]].
+
+    data: (C, L, dims); lengths: (C,) ints, 2 <= lengths <= L;
+    start_tangents / end_tangents: (C, dims) unit directions of the curve
+    leaving P0 / arriving at P3, a row of NaN for a free tangent.
+    """
+    lengths = np.asarray(lengths, dtype=np.int64)
+    count, width, dims = data.shape
+    rows = np.arange(count)
+    inside = np.arange(width)[None, :] < lengths[:, None]
+    weight = inside.astype(float)
+    first, last = data[:, 0], data[rows, lengths - 1]
+    chord = norms(last - first)
+    u = _chord_parameters(data, inside, lengths)
+    shape = _Shape(start_tangents, end_tangents, dims)
+
+    best_ok = np.zeros(count, dtype=bool)
+    best_error = np.full(count, np.inf)
+    best = np.zeros((count, 4, dims))
+    active = np.ones(count, dtype=bool)
+    previous = np.full(count, np.inf)
+    limit = tolerance * tolerance
+    controls = best
+    for iteration in range(ITERATIONS):
+        along = None if iteration == 0 else _unit_tangents(controls, u)
+        controls = _least_squares(u, weight, data, first, last, chord, shape, along)
+        u = _newton(controls, u, data, inside, lengths)
+        squared = _squared_errors(controls, u, data) * weight
+        worst = np.max(squared, axis=1)
+        better = active & (worst < best_error * best_error)
+        best_error = np.where(better, np.sqrt(worst), best_error)
+        best[better] = controls[better]
+        good = active & (worst <= limit)
+        best_ok |= good
+        hopeless = np.inf if iteration == 0 else HOPELESS_FIRST if iteration == 1 else HOPELESS
+        active &= ~good & (worst <= (hopeless * hopeless) * limit)
+        if iteration % 2 == 1:
+            active &= worst < (STALLED * STALLED) * previous
+            previous = worst
+        if not active.any():
+            break
+    return Fits(best_ok, best, best_error)
+
+
+def _chord_parameters(data: np.ndarray, inside: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Chord-length parameters (C, L): the distance along the run's polygon
+    over its total (evenly spaced where every point coincides), 1 past the run."""
+    count, width, _ = data.shape
+    steps = norms(data[:, 1:] - data[:, :-1]) * inside[:, 1:]
+    distance = np.concatenate([np.zeros((count, 1)), np.add.accumulate(steps, axis=1)], axis=1)
+    total = distance[np.arange(count), lengths - 1]
+    even = np.arange(width)[None, :] / (lengths - 1)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where((total > 0.0)[:, None], distance / total[:, None], even)
+    u = np.where(inside, np.clip(u, 0.0, 1.0), 1.0)
+    u[np.arange(count), lengths - 1] = 1.0
+    return u
+
+
+class _Shape:
+    """The unknowns' directions: P1 = P0 + M1 y1, P2 = P3 + M2 y2 with M
+    (C, dims, dims) the identity for a free end, the tangent (leaving P0,
+    or pointing back from P3) in the first column for a fixed one."""
+
+    def __init__(self, start_tangents: np.ndarray, end_tangents: np.ndarray, dims: int) -> None:
+        self.start_fixed = np.isfinite(start_tangents).all(axis=1)
+        self.end_fixed = np.isfinite(end_tangents).all(axis=1)
+        self.start = _directions(start_tangents, self.start_fixed, dims)
+        self.end = _directions(-end_tangents, self.end_fixed, dims)
+        self.start_tangents, self.end_tangents = start_tangents, -end_tangents
+
+
+def _directions(tangents: np.ndarray, fixed: np.ndarray, dims: int) -> np.ndarray:
+    matrix = np.zeros((tangents.shape[0], dims, dims))
+    matrix[:] = np.eye(dims)
+    matrix[fixed] = 0.0
+    matrix[fixed, :, 0] = tangents[fixed]
+    return matrix
+
+
+def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a b for stacks (C, k1, m), (C, m, k2): (C, k1, k2), summed in order."""
+    return _transposed_product(np.swapaxes(a, 1, 2), b)
+
+
+def _transposed_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a^T b for stacks (C, dims, k1), (C, dims, k2): (C, k1, k2), summed in row order."""
+    total = a[:, 0, :, None] * b[:, 0, None, :]
+    for row in range(1, a.shape[1]):
+        total = total + a[:, row, :, None] * b[:, row, None, :]
+    return total
+
+
+def _least_squares(u: np.ndarray, weight: np.ndarray, data: np.ndarray, first: np.ndarray, last: np.ndarray,
+                   chord: np.ndarray, shape: _Shape, along: np.ndarray | None = None) -> np.ndarray:
+    """The Bézier controls (C, 4, dims) minimising sum_i w_i |B(u_i) - d_i|^2
+    with P0 = first, P3 = last, under the tangent constraints.  A fixed
+    tangent whose length comes out too short or negative is set to a third
+    of the chord (Schneider's fallback) and the other end solved again."""
+    count, _, dims = data.shape
+    b0, b1, b2, b3 = bernstein(u)
+    b1w, b2w = b1 * weight, b2 * weight
+    # residual of y = 0 (P1 = P0, P2 = P3): c_i = d_i - (b0 + b1) P0 - (b2 + b3) P3
+    residual = data - (b0 + b1)[..., None] * first[:, None, :] - (b2 + b3)[..., None] * last[:, None, :]
+    m1, m2 = shape.start, shape.end
+    if along is None:  # point distance: W_i = I
+        s11, s12, s22 = sequential_sum(b1w * b1), sequential_sum(b1w * b2), sequential_sum(b2w * b2)
+        w11 = s11[:, None, None] * np.eye(dims)
+        w12 = s12[:, None, None] * np.eye(dims)
+        w22 = s22[:, None, None] * np.eye(dims)
+        weighted = residual
+    else:  # mostly the distance across the curve: W_i = I - (1 - TANGENTIAL) t_i t_i^T
+        shrink = 1.0 - TANGENTIAL
+        s11 = sequential_sum(b1w * b1)
+        s22 = sequential_sum(b2w * b2)
+        w11, w12, w22 = (np.empty((count, dims, dims)) for _ in range(3))
+        for a in range(dims):
+            for b in range(dims):
+                w = (1.0 if a == b else 0.0) - shrink * along[..., a] * along[..., b]
+                w11[:, a, b] = sequential_sum(b1w * b1 * w)
+                w12[:, a, b] = sequential_sum(b1w * b2 * w)
+                w22[:, a, b] = sequential_sum(b2w * b2 * w)
+        weighted = residual - shrink * sum_of_products(along, residual)[..., None] * along
+    r1 = np.stack([sequential_sum(b1w * weighted[..., axis]) for axis in range(dims)], axis=-1)
+    r2 = np.stack([sequential_sum(b2w * weighted[..., axis]) for axis in range(dims)], axis=-1)
+    size = 2 * dims
+    normal = np.zeros((count, size, size))
+    normal[:, :dims, :dims] = _transposed_product(m1, _product(w11, m1))
+    normal[:, :dims, dims:] = _transposed_product(m1, _product(w12, m2))
+    normal[:, dims:, :dims] = _transposed_product(m2, _product(np.swapaxes(w12, 1, 2), m1))
+    normal[:, dims:, dims:] = _transposed_product(m2, _product(w22, m2))
+    rhs = np.concatenate([_transposed_product(m1, r1[..., None])[..., 0],
+                          _transposed_product(m2, r2[..., None])[..., 0]], axis=1)
+    scale = np.maximum(s11 + s22, 1e-300)
+    # A little pull towards Schneider's heuristic (each tangent a third of
+    # the chord, along itself or the chord): it decides what too few points
+    # leave open (a run of 2 or 3 points) and changes a determined fit by
+    # about RIDGE of its size.
+    third = chord / 3.0
+    direction = _unit(last - first)
+    along_chord = third[:, None] * direction
+    heuristic = np.concatenate([np.where(shape.start_fixed[:, None], _first_axis(third, dims), along_chord),
+                                np.where(shape.end_fixed[:, None], _first_axis(third, dims), -along_chord)], axis=1)
+    pull = RIDGE * scale
+    index = np.arange(size)
+    normal[:, index, index] += pull[:, None]
+    rhs = rhs + pull[:, None] * heuristic
+    # the unknowns a fixed end does not have (their rows are zero): y = 0
+    unused = np.zeros((count, size), dtype=bool)
+    unused[shape.start_fixed, 1:dims] = True
+    unused[shape.end_fixed, dims + 1:] = True
+    solution = _solve(normal, rhs, unused, scale)
+    too_short_start = shape.start_fixed & ~(solution[:, 0] > 1e-6 * chord)
+    too_short_end = shape.end_fixed & ~(solution[:, dims] > 1e-6 * chord)
+    if too_short_start.any() or too_short_end.any():
+        known = np.zeros((count, size), dtype=bool)
+        known[too_short_start, 0] = True
+        known[too_short_end, dims] = True
+        values = np.zeros((count, size))
+        values[:, 0], values[:, dims] = third, third
+        adjusted = rhs - sum_of_products(normal, (values * known)[:, None, :])
+        again = _solve(normal, adjusted, unused | known, scale)
+        again = np.where(known, values, again)
+        redo = too_short_start | too_short_end
+        solution[redo] = again[redo]
+    controls = np.empty((count, 4, dims))
+    controls[:, 0], controls[:, 3] = first, last
+    controls[:, 1] = first + _transposed_product(np.swapaxes(m1, 1, 2), solution[:, :dims, None])[..., 0]
+    controls[:, 2] = last + _transposed_product(np.swapaxes(m2, 1, 2), solution[:, dims:, None])[..., 0]
+    bad = ~np.isfinite(controls).all(axis=(1, 2))
+    if bad.any():  # no usable solution: the chord, a third at each end
+        direction = _unit(last - first)
+        start = np.where(shape.start_fixed[:, None], shape.start_tangents, direction)
+        end = np.where(shape.end_fixed[:, None], shape.end_tangents, -direction)
+        controls[bad, 1] = (first + third[:, None] * np.nan_to_num(start))[bad]
+        controls[bad, 2] = (last + third[:, None] * np.nan_to_num(end))[bad]
+    return controls
+
+
+def _solve(matrix: np.ndarray, rhs: np.ndarray, unused: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """x with matrix x = rhs for a stack of small symmetric systems (C, k, k),
+    unknowns marked unused set to 0; Gaussian elimination with the pivots in
+    order (the normal equations are positive semi-definite), a pivot below
+    1e-12 of ``scale`` (a direction the points do not determine) giving 0."""
+    a = np.where(unused[:, :, None] | unused[:, None, :], 0.0, matrix)
+    b = np.where(unused, 0.0, rhs)
+    size = a.shape[1]
+    index = np.arange(size)
+    a[:, index, index] = np.where(unused, 1.0, a[:, index, index])
+    tiny = 1e-12 * scale
+    zero = np.zeros(a.shape[0], dtype=bool)
+    degenerate = [zero] * size
+    with np.errstate(all="ignore"):
+        for k in range(size):
+            pivot = a[:, k, k]
+            degenerate[k] = ~(np.abs(pivot) > tiny)
+            pivot = np.where(degenerate[k], 1.0, pivot)
+            a[degenerate[k], k, :] = 0.0
+            a[degenerate[k], :, k] = 0.0
+            a[degenerate[k], k, k] = 1.0
+            b[degenerate[k], k] = 0.0
+            for row in range(k + 1, size):
+                factor = a[:, row, k] / pivot
+                a[:, row, k:] = a[:, row, k:] - factor[:, None] * a[:, k, k:]
+                b[:, row] = b[:, row] - factor * b[:, k]
+        x = np.zeros_like(b)
+        for k in range(size - 1, -1, -1):
+            total = b[:, k]
+            for column in range(k + 1, size):
+                total = total - a[:, k, column] * x[:, column]
+            x[:, k] = total / a[:, k, k]
+    return np.where(unused, 0.0, x)
+
+
+def _first_axis(values: np.ndarray, dims: int) -> np.ndarray:
+    """(C, dims) rows (value, 0, ..., 0)."""
+    rows = np.zeros((values.shape[0], dims))
+    rows[:, 0] = values
+    return rows
+
+
+def _unit_tangents(controls: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The curve's unit tangents at u: (C, L, dims) (0 where B' = 0)."""
+    velocity = evaluate(controls, u, 1)
+    speed = norms(velocity)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where((speed > 0.0)[..., None], velocity / speed[..., None], 0.0)
+
+
+def _unit(vectors: np.ndarray) -> np.ndarray:
+    """Rows scaled to length 1 (rows of length 0 stay 0)."""
+    length = norms(vectors)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where((length > 0.0)[:, None], vectors / length[:, None], 0.0)
+
+
+def evaluate(controls: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
+    """B(u) (derivative 0, 1 or 2) of each run's Bézier at its own
+    parameters: controls (C, 4, dims), u (C, L) -> (C, L, dims)."""
+    p0, p1, p2, p3 = (controls[:, k][:, None, :] for k in range(4))
+    t = u[..., None]
+    v = 1.0 - t
+    if derivative == 0:
+        b0, b1, b2, b3 = bernstein(t)
+        return b0 * p0 + b1 * p1 + b2 * p2 + b3 * p3
+    if derivative == 1:
+        return 3.0 * (v * v * (p1 - p0) + 2.0 * v * t * (p2 - p1) + t * t * (p3 - p2))
+    return 6.0 * (v * (p2 - 2.0 * p1 + p0) + t * (p3 - 2.0 * p2 + p1))
+
+
+def _squared_errors(controls: np.ndarray, u: np.ndarray, data: np.ndarray) -> np.ndarray:
+    """|B(u_i) - d_i|^2: (C, L)."""
+    offset = evaluate(controls, u) - data
+    return sum_of_products(offset, offset)
+
+
+def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.ndarray,
+            lengths: np.ndarray) -> np.ndarray:
+    """One Newton step of each parameter towards the nearest point of the
+    curve: u - f / f' with f = (B - d) . B', f' = B' . B' + (B - d) . B''
+    (Schneider's NewtonRaphsonRootFind), kept in [0, 1]; a step that does
+    not bring its point closer is not taken; the end parameters stay 0 and 1."""
+    offset = evaluate(controls, u) - data
+    first = evaluate(controls, u, 1)
+    second = evaluate(controls, u, 2)
+    numerator = sum_of_products(offset, first)
+    denominator = sum_of_products(first, first) + sum_of_products(offset, second)
+    with np.errstate(all="ignore"):
+        moved = np.clip(u - numerator / denominator, 0.0, 1.0)
+    moved = np.where(np.isfinite(moved) & (denominator > 0.0) & inside, moved, u)
+    after_offset = evaluate(controls, moved) - data
+    moved = np.where(sum_of_products(after_offset, after_offset) <= sum_of_products(offset, offset), moved, u)
+    moved[:, 0] = 0.0
+    moved[np.arange(u.shape[0]), lengths - 1] = 1.0
+    return moved
