@@ -54,6 +54,14 @@ lint: $(TEST_STAMP)
 gallery: $(TEST_STAMP)
 	$(BIN)/python docs/make_gallery.py docs
 
+## fit-pictures: the two pictures of spline-cli fit in docs/fit/ (input points, fitted pieces, joints)
+.PHONY: fit-pictures
+fit-pictures: $(TEST_STAMP)
+	$(BIN)/spline-cli fit samples/gps-track.csv --tolerance 3 --draw-input --show points,joints --svg-style path \
+	    --width 800 --background white -o docs/fit/gps-track.png
+	$(BIN)/spline-cli fit samples/hand-drawn.svg --tolerance 1 --draw-input --show points,joints --svg-style path \
+	    --width 800 --background white -o docs/fit/hand-drawn.png
+
 ## dist: build the sdist and the wheel into dist/ (python -m build) and check them (twine check)
 DEV_STAMP := $(VENV)/.installed-dev
 .PHONY: dist dist-test

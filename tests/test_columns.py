@@ -214,7 +214,8 @@ def test_tangent_columns_none_leaves_out_columns_named_dx_dy():
 
 def test_tangent_columns_must_match_the_coordinates():
     error = error_of("x,y,z,a,b\n0,0,0,1,1\n", tangent_columns="a,b")
-    assert error.message == "--tangent-columns: 2 tangent columns for 3 coordinates"
+    assert error.message == ("--tangent-columns: 2 tangent columns for 3 coordinates"
+                             " (choose 3, or 6: leaving then arriving)")
 
 
 def test_headerless_hermite_with_chosen_tangents_takes_the_other_columns_as_coordinates():

@@ -60,7 +60,7 @@ def bash_completes(*words: str) -> list[str]:
 
 @pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
 def test_bash_completes_the_commands():
-    assert bash_completes("") == ["convert", "diff", "info"]
+    assert bash_completes("") == ["convert", "diff", "fit", "info"]
 
 
 @pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")

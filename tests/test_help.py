@@ -22,8 +22,8 @@ from spline_cli.common.registry import CURVE_TYPES as ACCEPTED_TYPES
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
 ROOT = Path(__file__).resolve().parent.parent
-COMMANDS = [[], ["convert"], ["diff"], ["info"]]
-IDS = ["spline-cli", "convert", "diff", "info"]
+COMMANDS = [[], ["convert"], ["diff"], ["fit"], ["info"]]
+IDS = ["spline-cli", "convert", "diff", "fit", "info"]
 
 
 def help_text(command: list[str]) -> list[str]:

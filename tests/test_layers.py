@@ -1,6 +1,6 @@
 """The package's layers import one way only (README, "Layout"):
 
-    common < model < readers < curves < sampling < writers < analysis
+    common < model < readers < curves < fitting < sampling < writers < analysis
            < pipeline < the public API (spline_cli/__init__, _api) < cli
 
 A module imports from its own layer or a lower one, never another module's
@@ -18,7 +18,8 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "spline_cli"
-LAYERS = ("common", "model", "readers", "curves", "sampling", "writers", "analysis", "pipeline", "api", "cli")
+LAYERS = ("common", "model", "readers", "curves", "fitting", "sampling", "writers", "analysis", "pipeline", "api",
+          "cli")
 
 
 def module_name(path: Path) -> str:

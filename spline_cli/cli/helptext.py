@@ -61,8 +61,8 @@ Examples:
   {SINE} | spline-cli fit --tolerance 0.05 --to points | spline-cli convert -t hermite | head -n 3
   # a batch: every CSV file in data/ fitted, one JSON file of control points
   spline-cli fit --tolerance 0.1 --to points -o fits.json data/*.csv
-  # a golden check: the fit of a file, byte for byte as last time
-  spline-cli fit pts.csv --tolerance 0.1 -o fit.csv && spline-cli fit pts.csv --tolerance 0.1 | cmp - fit.csv
+  # a check in CI: the fit's control points read back as a hermite curve with joints
+  spline-cli fit pts.csv --tolerance 0.1 --to points | spline-cli info -t hermite | grep -q continuity
 """,
     "info": f"""\b
 Examples:

@@ -5,7 +5,10 @@ tolerances of arc length on either side (at most REACH_POINTS points), so
 that noise within the tolerance does not look like a turn: the data turns
 at i by the angle between p_i - p_a and p_b - p_i, a and b the points that
 far back and ahead.  A corner is a point turning by more than the corner
-angle that turns the most within its own reach (the first such, on a tie).
+angle that turns the most within its own reach (the first such, on a tie),
+where the points are dense enough to tell: where a point is more than half
+the reach from a neighbour, a turn may as well be a bend between the
+points, and the fit stays G1 there (as Schneider's).
 
 Corners are found a BLOCK of points at a time, reading 2 REACH_POINTS
 points beyond the block on either side (wrapping round a closed curve), so
@@ -144,8 +147,17 @@ def _turning_cosines(rows: np.ndarray, reach: float, cap: int) -> np.ndarray:
     before, after = _neighbours(rows, reach, cap)
     back = rows - rows[before]
     ahead = rows[after] - rows
-    lengths = norms(back) * norms(ahead)
+    back_length, ahead_length = norms(back), norms(ahead)
+    lengths = back_length * ahead_length
     with np.errstate(invalid="ignore", divide="ignore"):
         cosine = sum_of_products(back, ahead) / lengths
-    return np.where(lengths > 0.0, cosine, 1.0)
+    # points further apart than half the reach do not show whether the data
+    # turns sharply or round a bend between them: no corner there (G1, as
+    # Schneider's)
+    steps = norms(rows[1:] - rows[:-1])
+    dense = np.ones(rows.shape[0], dtype=bool)
+    dense[1:] &= steps <= 0.5 * reach
+    dense[:-1] &= steps <= 0.5 * reach
+    resolved = (lengths > 0.0) & dense
+    return np.where(resolved, cosine, 1.0)
 

@@ -46,7 +46,9 @@ from spline_cli.model.numerics import norms
 #: with the data's tangent there on both sides (G1).
 CHUNK = 4096
 #: Chunks grown together, one batch of fits for all of them each round.
-GROUP = 64
+GROUP = 16
+#: Points (runs x their length) fitted in one batch at most: its arrays stay a few MB.
+BATCH_POINTS = 1 << 14
 #: The run length tried first (then the length of the previous piece).
 FIRST_GUESS = 16
 #: Run lengths tried at once: a geometric spread around the guess.
@@ -261,20 +263,29 @@ def _try_lengths(chunks: list[_Chunk], requests: list[tuple[int, int]], window: 
     sizes = np.array([length for _, length in requests])
     buckets = np.ceil(np.log2(sizes)).astype(int)
     for bucket in np.unique(buckets).tolist():
-        chosen = [requests[k] for k in np.flatnonzero(buckets == bucket).tolist()]
-        lengths = np.array([length for _, length in chosen])
-        width = int(lengths.max())
-        offsets = np.array([chunks[index].position - low for index, _ in chosen])
-        rows = np.minimum(offsets[:, None] + np.arange(width)[None, :], window.shape[0] - 1)
-        data = window[rows]
-        starts = np.array([free if chunks[index].tangent is None else chunks[index].tangent for index, _ in chosen])
-        ends = []
-        for index, length in chosen:
-            tangent = chunks[index].end_tangent_of(length)
-            ends.append(free if tangent is None else tangent)
-        fits: Fits = fit_runs(data, lengths, tolerance, starts, np.array(ends))
-        for (index, length), ok, controls in zip(chosen, fits.ok.tolist(), fits.controls, strict=True):
-            chunks[index].tried[length] = (ok, controls)
+        members = np.flatnonzero(buckets == bucket).tolist()
+        per_batch = max(1, BATCH_POINTS >> bucket)
+        for first in range(0, len(members), per_batch):
+            chosen = [requests[k] for k in members[first : first + per_batch]]
+            _try_batch(chunks, chosen, window, low, tolerance, free)
+
+
+def _try_batch(chunks: list[_Chunk], chosen: list[tuple[int, int]], window: np.ndarray, low: int,
+               tolerance: float, free: np.ndarray) -> None:
+    """One batch of fit_runs: the runs (chunk index, length) chosen."""
+    lengths = np.array([length for _, length in chosen])
+    width = int(lengths.max())
+    offsets = np.array([chunks[index].position - low for index, _ in chosen])
+    rows = np.minimum(offsets[:, None] + np.arange(width)[None, :], window.shape[0] - 1)
+    data = window[rows]
+    starts = np.array([free if chunks[index].tangent is None else chunks[index].tangent for index, _ in chosen])
+    ends = []
+    for index, length in chosen:
+        tangent = chunks[index].end_tangent_of(length)
+        ends.append(free if tangent is None else tangent)
+    fits: Fits = fit_runs(data, lengths, tolerance, starts, np.array(ends))
+    for (index, length), ok, controls in zip(chosen, fits.ok.tolist(), fits.controls, strict=True):
+        chunks[index].tried[length] = (ok, controls)
 
 
 def _leaving_direction(piece: np.ndarray) -> np.ndarray:
