@@ -70,12 +70,15 @@ def bernstein(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
 
 
 def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tangents: np.ndarray,
-             end_tangents: np.ndarray) -> Fits:
+             end_tangents: np.ndarray, schneider: bool = False) -> Fits:
     """Fit one cubic to each run data[c, :lengths[c]].
 
     data: (C, L, dims); lengths: (C,) ints, 2 <= lengths <= L;
     start_tangents / end_tangents: (C, dims) unit directions of the curve
     leaving P0 / arriving at P3, a row of NaN for a free tangent.
+    schneider: Schneider's own iteration, the point distance alone and
+    every Newton step taken (it can leave a poor basin that careful steps
+    stay in).
     """
     lengths = np.asarray(lengths, dtype=np.int64)
     count, width, dims = data.shape
@@ -95,9 +98,9 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     limit = tolerance * tolerance
     controls = best
     for iteration in range(ITERATIONS):
-        along = None if iteration == 0 else _unit_tangents(controls, u)
+        along = None if iteration == 0 or schneider else _unit_tangents(controls, u)
         controls = _least_squares(u, weight, data, first, last, chord, shape, along)
-        u = _newton(controls, u, data, inside, lengths)
+        u = _newton(controls, u, data, inside, lengths, guarded=not schneider)
         squared = _squared_errors(controls, u, data) * weight
         worst = np.max(squared, axis=1)
         better = active & (worst < best_error * best_error)
@@ -112,6 +115,21 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
             previous = worst
         if not active.any():
             break
+    retry = ~best_ok & (best_error <= HOPELESS * tolerance) & ~(shape.start_fixed & shape.end_fixed)
+    if retry.any():
+        # Least squares with a free tangent can settle where the largest
+        # distance is not the smallest: try Schneider's own tangents, from
+        # the neighbouring points, where they were free
+        chosen = np.flatnonzero(retry)
+        after_first = data[chosen, 1]
+        starts = np.where(shape.start_fixed[chosen, None], start_tangents[chosen], _unit(after_first - first[chosen]))
+        before_last = data[chosen, lengths[chosen] - 2]
+        ends = np.where(shape.end_fixed[chosen, None], end_tangents[chosen], _unit(last[chosen] - before_last))
+        again = fit_runs(data[chosen], lengths[chosen], tolerance, starts, ends, schneider=True)
+        improved = again.error < best_error[chosen]
+        best_ok[chosen] |= again.ok
+        best[chosen[improved]] = again.controls[improved]
+        best_error[chosen[improved]] = again.error[improved]
     return Fits(best_ok, best, best_error)
 
 
@@ -328,11 +346,12 @@ def _squared_errors(controls: np.ndarray, u: np.ndarray, data: np.ndarray) -> np
 
 
 def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.ndarray,
-            lengths: np.ndarray) -> np.ndarray:
+            lengths: np.ndarray, guarded: bool = True) -> np.ndarray:
     """One Newton step of each parameter towards the nearest point of the
     curve: u - f / f' with f = (B - d) . B', f' = B' . B' + (B - d) . B''
-    (Schneider's NewtonRaphsonRootFind), kept in [0, 1]; a step that does
-    not bring its point closer is not taken; the end parameters stay 0 and 1."""
+    (Schneider's NewtonRaphsonRootFind), kept in [0, 1]; ``guarded``: a
+    step that does not bring its point closer is not taken; the end
+    parameters stay 0 and 1."""
     offset = evaluate(controls, u) - data
     first = evaluate(controls, u, 1)
     second = evaluate(controls, u, 2)
@@ -341,8 +360,9 @@ def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.nd
     with np.errstate(all="ignore"):
         moved = np.clip(u - numerator / denominator, 0.0, 1.0)
     moved = np.where(np.isfinite(moved) & (denominator > 0.0) & inside, moved, u)
-    after_offset = evaluate(controls, moved) - data
-    moved = np.where(sum_of_products(after_offset, after_offset) <= sum_of_products(offset, offset), moved, u)
+    if guarded:
+        after_offset = evaluate(controls, moved) - data
+        moved = np.where(sum_of_products(after_offset, after_offset) <= sum_of_products(offset, offset), moved, u)
     moved[:, 0] = 0.0
     moved[np.arange(u.shape[0]), lengths - 1] = 1.0
     return moved
