@@ -417,8 +417,11 @@ def fit_peak(count: int) -> int:
 
 
 def test_a_long_input_is_fitted_in_flat_memory(monkeypatch):
+    from spline_cli.fitting import corners
+
     monkeypatch.setattr(pieces, "CHUNK", 256)
     monkeypatch.setattr(pieces, "GROUP", 2)
+    monkeypatch.setattr(corners, "BLOCK", 1024)
     short, long = fit_peak(1_500), fit_peak(6_000)
     # four times the points, not four times the memory: only the pieces found (a few hundred bytes each)
     # grow; the rest is the window of rows and the batch of fits, a few MB whatever the input's length

@@ -53,6 +53,8 @@ BATCH_POINTS = 1 << 14
 FIRST_GUESS = 16
 #: Run lengths tried at once: a geometric spread around the guess.
 SPREAD = tuple(2.0 ** (k / 2.0) for k in range(-2, 5))
+#: Run lengths tried at once between the longest fit and the shortest failure.
+REFINE = 6
 #: Search rounds per piece (each one batch of fits).
 ROUNDS = 8
 
@@ -217,7 +219,7 @@ class _Chunk:
             low, high = best, min(failed)
             if high - low <= 1:
                 return set()
-            wanted = set(np.linspace(low + 1, high - 1, min(12, high - low - 1)).round().astype(int).tolist())
+            wanted = set(np.linspace(low + 1, high - 1, min(REFINE, high - low - 1)).round().astype(int).tolist())
         return {length for length in wanted if length not in self.tried}
 
     def accept(self) -> None:

@@ -37,8 +37,10 @@ ITERATIONS = 8
 #: "iteration error" is 4 E): only a matter of speed.
 HOPELESS_FIRST = 64.0
 HOPELESS = 8.0
+#: A run with a free tangent left within this many tolerances is tried again as Schneider does it.
+RETRY = 4.0
 #: ... and a run that improves by less than this factor over two solves.
-STALLED = 0.995
+STALLED = 0.98
 #: The weight of the distance along the curve against the distance across
 #: it, after the first solve (squared distance minimisation, in the form of
 #: Wang, Pottmann and Liu 2006: the tangent distance plus a little of the
@@ -100,8 +102,8 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     for iteration in range(ITERATIONS):
         along = None if iteration == 0 or schneider else _unit_tangents(controls, u)
         controls = _least_squares(u, weight, data, first, last, chord, shape, along)
-        u = _newton(controls, u, data, inside, lengths, guarded=not schneider)
-        squared = _squared_errors(controls, u, data) * weight
+        u, squared = _newton(controls, u, data, inside, lengths, guarded=not schneider)
+        squared = squared * weight
         worst = np.max(squared, axis=1)
         better = active & (worst < best_error * best_error)
         best_error = np.where(better, np.sqrt(worst), best_error)
@@ -115,7 +117,7 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
             previous = worst
         if not active.any():
             break
-    retry = ~best_ok & (best_error <= HOPELESS * tolerance) & ~(shape.start_fixed & shape.end_fixed)
+    retry = ~best_ok & (best_error <= RETRY * tolerance) & ~(shape.start_fixed & shape.end_fixed)
     if retry.any():
         # Least squares with a free tangent can settle where the largest
         # distance is not the smallest: try Schneider's own tangents, from
@@ -285,11 +287,12 @@ def _solve(matrix: np.ndarray, rhs: np.ndarray, unused: np.ndarray, scale: np.nd
         for k in range(size):
             pivot = a[:, k, k]
             degenerate[k] = ~(np.abs(pivot) > tiny)
-            pivot = np.where(degenerate[k], 1.0, pivot)
-            a[degenerate[k], k, :] = 0.0
-            a[degenerate[k], :, k] = 0.0
-            a[degenerate[k], k, k] = 1.0
-            b[degenerate[k], k] = 0.0
+            if degenerate[k].any():
+                pivot = np.where(degenerate[k], 1.0, pivot)
+                a[degenerate[k], k, :] = 0.0
+                a[degenerate[k], :, k] = 0.0
+                a[degenerate[k], k, k] = 1.0
+                b[degenerate[k], k] = 0.0
             for row in range(k + 1, size):
                 factor = a[:, row, k] / pivot
                 a[:, row, k:] = a[:, row, k:] - factor[:, None] * a[:, k, k:]
@@ -339,19 +342,14 @@ def evaluate(controls: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.nda
     return 6.0 * (v * (p2 - 2.0 * p1 + p0) + t * (p3 - 2.0 * p2 + p1))
 
 
-def _squared_errors(controls: np.ndarray, u: np.ndarray, data: np.ndarray) -> np.ndarray:
-    """|B(u_i) - d_i|^2: (C, L)."""
-    offset = evaluate(controls, u) - data
-    return sum_of_products(offset, offset)
-
-
 def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.ndarray,
-            lengths: np.ndarray, guarded: bool = True) -> np.ndarray:
+            lengths: np.ndarray, guarded: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """One Newton step of each parameter towards the nearest point of the
     curve: u - f / f' with f = (B - d) . B', f' = B' . B' + (B - d) . B''
     (Schneider's NewtonRaphsonRootFind), kept in [0, 1]; ``guarded``: a
     step that does not bring its point closer is not taken; the end
-    parameters stay 0 and 1."""
+    parameters stay 0 and 1.  Returns the parameters and each point's
+    squared distance to the curve there, (C, L) both."""
     offset = evaluate(controls, u) - data
     first = evaluate(controls, u, 1)
     second = evaluate(controls, u, 2)
@@ -360,9 +358,12 @@ def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.nd
     with np.errstate(all="ignore"):
         moved = np.clip(u - numerator / denominator, 0.0, 1.0)
     moved = np.where(np.isfinite(moved) & (denominator > 0.0) & inside, moved, u)
-    if guarded:
-        after_offset = evaluate(controls, moved) - data
-        moved = np.where(sum_of_products(after_offset, after_offset) <= sum_of_products(offset, offset), moved, u)
     moved[:, 0] = 0.0
     moved[np.arange(u.shape[0]), lengths - 1] = 1.0
-    return moved
+    after_offset = evaluate(controls, moved) - data
+    after = sum_of_products(after_offset, after_offset)
+    if guarded:
+        before = sum_of_products(offset, offset)
+        closer = after <= before
+        return np.where(closer, moved, u), np.where(closer, after, before)
+    return moved, after
