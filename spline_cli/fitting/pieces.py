@@ -52,7 +52,9 @@ BATCH_POINTS = 1 << 14
 #: The run length tried first (then the length of the previous piece).
 FIRST_GUESS = 16
 #: Run lengths tried at once: a geometric spread around the guess.
-SPREAD = tuple(2.0 ** (k / 2.0) for k in range(-2, 5))
+SPREAD = tuple(2.0 ** (k / 2.0) for k in range(-1, 3))
+#: The rest of a chunk is tried with the first lengths when it is at most this many times the guess.
+REACH_ALL = 4
 #: Run lengths tried at once between the longest fit and the shortest failure.
 REFINE = 6
 #: Search rounds per piece (each one batch of fits).
@@ -195,7 +197,10 @@ class _Chunk:
         self.reach_is_corner = boundary is not None
         self.cap = self.reach - self.position + 1
         self.tried, self.rounds = {}, 0
-        return {max(2, min(self.cap, round(self.guess * factor))) for factor in SPREAD} | {2}
+        first = {max(2, min(self.cap, round(self.guess * factor))) for factor in SPREAD} | {2}
+        if self.cap <= REACH_ALL * self.guess:  # all the rest at once: convergence is not monotone in length
+            first.add(self.cap)
+        return first
 
     def end_tangent_of(self, length: int) -> np.ndarray | None:
         """The tangent a run of ``length`` must arrive with: the chunk's end
