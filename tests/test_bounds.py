@@ -63,6 +63,9 @@ def command_runs(name: str) -> list[list[str]]:
                 ["convert", "pts.csv", "-o", "out.png"]]
     if name == "info":
         return [["info", "pts.csv"], ["info", "pts.csv", "--json"]]
+    if name == "fit":
+        return [["fit", "pts.csv", "--tolerance", "0.1", "--to", "csv"],
+                ["fit", "pts.csv", "--tolerance", "0.1", "-o", "out.svg"]]
     return [["diff", "pts.csv", "same.csv"]]
 
 
@@ -81,10 +84,10 @@ def test_the_walk_covers_every_numeric_option_of_every_command() -> None:
              "--tolerance", "--precision", "--max-samples", "--jobs", "--chunk-segments", "--max-listed",
              "--rtol", "--atol", "--columns"}
     assert named <= walked
-    assert set(cli.commands) == {"convert", "info", "diff"}
+    assert set(cli.commands) == {"convert", "info", "diff", "fit"}
 
 
-@pytest.mark.parametrize("command_name", ["convert", "info", "diff"])
+@pytest.mark.parametrize("command_name", ["convert", "info", "diff", "fit"])
 def test_no_value_of_any_option_is_an_internal_error(inputs, command_name) -> None:
     for option in valued_options(cli.commands[command_name]):
         for value in HOSTILE:
