@@ -15,6 +15,7 @@ from spline_cli.cli.params import (
     StandardOutput,
     Stopped,
     fail,
+    guard_standard_error,
     guard_standard_output,
     handle_signals,
     stopped,
@@ -44,6 +45,7 @@ def main() -> None:
     if hasattr(signal, "SIGPIPE"):
         signal.signal(signal.SIGPIPE, signal.SIG_DFL)
     handle_signals()
+    guard_standard_error()
     guard_standard_output()
     try:
         cli(prog_name="spline-cli")

@@ -413,3 +413,102 @@ def guard_standard_output() -> None:
                 os.close(descriptor)
     if not isinstance(sys.stdout, StandardOutput):
         sys.stdout = StandardOutput(sys.stdout)
+
+
+# ---------------------------------------------------------------- standard error
+
+
+class StandardError:
+    """``sys.stderr`` whose failures are swallowed: a warning or an error
+    line that cannot be written (``2>/dev/full``, ``2>&-``, stderr a pipe
+    whose reader is gone) is lost, but it never becomes a traceback, a
+    death by SIGPIPE or another exit status; the run's status stays the
+    one docs/reference.md section 7 gives for what it did.
+
+    Every write is flushed at once, with SIGPIPE held back (a closed pipe
+    gives EPIPE, and the signal it raised is discarded), so nothing is left
+    buffered for the interpreter's flush at exit, whose failure would be
+    status 120.  After the first failure nothing more is tried.  ``stream``
+    None: standard error was closed when the program started.
+    """
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+        self.failed = stream is None
+
+    def write(self, text: str) -> int:
+        if not isinstance(text, str):  # as a real text stream would: click probes with an empty bytes write
+            raise TypeError(f"write() argument must be str, not {type(text).__name__}")
+        if text and not self.failed:
+            self._guarded(lambda: (self._stream.write(text), self._stream.flush()))
+        return len(text)
+
+    def writelines(self, lines: Any) -> None:
+        for line in lines:
+            self.write(line)
+
+    def flush(self) -> None:
+        if not self.failed:
+            self._guarded(self._stream.flush)
+
+    def _guarded(self, operation: Callable[[], Any]) -> None:
+        with _pipe_signal_held():
+            try:
+                operation()
+            except (OSError, ValueError):  # ValueError: the stream was closed under us
+                self.failed = True
+
+    def isatty(self) -> bool:
+        try:
+            return self._stream is not None and self._stream.isatty()
+        except (OSError, ValueError):
+            return False
+
+    def fileno(self) -> int:
+        if self._stream is None:
+            raise OSError(errno.EBADF, "standard error is closed")
+        return self._stream.fileno()
+
+    def __getattr__(self, name: str) -> Any:
+        if self._stream is None:
+            closed = {"encoding": "utf-8", "errors": "backslashreplace", "closed": False, "name": "<stderr>"}
+            if name in closed:
+                return closed[name]
+            raise AttributeError(name)
+        return getattr(self._stream, name)
+
+
+@contextmanager
+def _pipe_signal_held() -> Iterator[None]:
+    """SIGPIPE blocked in this thread: a write onto a closed pipe fails with
+    EPIPE instead of killing the program (standard output keeps SIGPIPE:
+    ``| head`` ends the run quietly); a SIGPIPE the write raised is taken
+    off the pending set before the mask is restored."""
+    pipe = getattr(signal, "SIGPIPE", None)
+    if pipe is None or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {pipe})
+    try:
+        yield
+    finally:
+        if pipe not in previous and pipe in signal.sigpending():
+            signal.sigtimedwait({pipe}, 0)
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def guard_standard_error() -> None:
+    """Make ``sys.stderr`` a StandardError.  When the program was started
+    with descriptor 2 closed, /dev/null takes that number, so that no file
+    opened later (an input, a temporary output) receives the messages."""
+    stream = sys.stderr
+    try:
+        os.fstat(2)
+    except OSError:
+        descriptor = os.open(os.devnull, os.O_WRONLY)
+        if descriptor != 2:
+            os.dup2(descriptor, 2)
+            os.close(descriptor)
+        stream = None
+    if not isinstance(sys.stderr, StandardError):
+        sys.stderr = StandardError(stream)
