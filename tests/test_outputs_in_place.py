@@ -79,6 +79,50 @@ def test_an_output_on_another_descriptor_is_written_through_it(folder):
     assert (folder / "log.csv").read_bytes() == b"kept\n" + converted(folder, "--to json")
 
 
+#: Ends a script so that bash does not replace itself by its last command: /proc/$$ stays the shell's.
+STAY = "; status=$?; exit $status"
+
+
+@pytest.mark.parametrize("target", ["/proc/thread-self/fd/3", "/proc/$$/task/$$/fd/3", "/proc/$$/fd/3",
+                                    "shell-link"])
+def test_another_spelling_or_another_process_of_a_descriptor_is_appended_to(folder, target):
+    """/proc/thread-self and a thread's folder name this process's own
+    descriptor; /proc/$$ is the shell's (another process), opened again
+    through its entry: each appends where the shell's ``3>>`` appends."""
+    (folder / "log.csv").write_bytes(b"kept\n")
+    completed = shell(f"exec 3>> log.csv; ln -s /proc/$$/fd/3 shell-link; $S convert pts.csv -n 2 -o {target}"
+                      f"{STAY}", folder)
+    assert (completed.returncode, completed.stderr) == (0, b"")
+    assert (folder / "log.csv").read_bytes() == b"kept\n" + converted(folder, "-n 2")
+    assert not list(folder.glob(".*.tmp"))
+
+
+def test_another_process_s_descriptor_is_written_at_its_offset(folder):
+    completed = shell(f"exec 3> log.csv; echo a >&3; $S convert pts.csv -n 2 -o /proc/$$/fd/3{STAY}", folder)
+    assert (completed.returncode, completed.stderr) == (0, b"")
+    assert (folder / "log.csv").read_bytes() == b"a\n" + converted(folder, "-n 2")
+
+
+def test_another_process_s_pipe_is_written_in_place(folder):
+    completed = shell(f"exec 3>&1; $S convert pts.csv -n 2 -o /proc/$$/fd/3 | cat{STAY}", folder)
+    assert (completed.returncode, completed.stdout) == (0, converted(folder, "-n 2"))
+
+
+@pytest.mark.parametrize(("script", "message"), [
+    ("$S convert pts.csv -o /proc/$$/fd/7", "cannot write /proc/PID/fd/7: descriptor 7 of process PID is not open"),
+    ("cp pts.csv copy.csv; exec 3< copy.csv; $S convert pts.csv -o /proc/$$/fd/3",
+     "cannot write /proc/PID/fd/3: descriptor 3 of process PID is open only for reading"),
+    ("$S convert pts.csv -o /proc/self/task/1/fd/1",
+     "cannot write /proc/self/task/1/fd/1: directory /proc/self/task/1/fd does not exist"),
+])
+def test_another_process_s_descriptor_that_cannot_be_written_is_one_line(folder, script, message):
+    completed = shell(f"echo $$; {script}{STAY}", folder)
+    pid, _, _ = completed.stdout.partition(b"\n")
+    assert (completed.returncode, completed.stderr.decode()) == (1, f"spline-cli: error: {message}\n".replace(
+        "PID", pid.decode()))
+    assert (folder / "pts.csv").read_text() == POINTS
+
+
 def test_a_png_on_standard_output_is_appended_whole(folder):
     (folder / "pictures").write_bytes(b"before")
     completed = shell("$S convert pts.csv --to png --width 40 -o /dev/stdout >> pictures", folder)

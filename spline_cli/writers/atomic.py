@@ -12,12 +12,16 @@ network folder), is left alone.  ``remove_temporaries`` removes this
 process's own at once, for a batch worker stopped by a signal.
 
 A path that names a descriptor this process already has open
-(``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``, ``/proc/self/fd/N``, or a
-symbolic link to one of them) is not a file to replace: renaming over what
-the link points to would wipe the file the shell redirected into
-(``-o /dev/stdout >> log.csv``).  It is written in place through the
-descriptor itself, as ``-o -`` writes standard output: at the descriptor's
-offset, appending where it was opened to append (``>>``), streamed.
+(``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``, ``/proc/self/fd/N``,
+``/proc/thread-self/fd/N``, or a symbolic link to one of them) is not a file
+to replace: renaming over what the link points to would wipe the file the
+shell redirected into (``-o /dev/stdout >> log.csv``).  It is written in
+place through the descriptor itself, as ``-o -`` writes standard output: at
+the descriptor's offset, appending where it was opened to append (``>>``),
+streamed.  Another process's descriptor (``/proc/PID/fd/N``) is opened
+again through its entry and written in place too, appending where that
+descriptor appends; so is anything else that is not a regular file
+(``/dev/null``, a named pipe).
 """
 
 from __future__ import annotations
@@ -117,6 +121,11 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
         with _standard_output() as stream:
             yield stream
         return
+    entry = descriptor_entry(path)
+    if entry is not None and entry[1] not in (None, os.getpid()):
+        with _foreign_descriptor_output(path, *entry) as stream:
+            yield stream
+        return
     descriptor = open_descriptor(path)
     if descriptor is not None:
         with _descriptor_output(path, descriptor) as stream:
@@ -205,26 +214,42 @@ def _standard_output() -> Iterator[BinaryIO]:
 def open_descriptor(path: str) -> int | None:
     """The number N of the descriptor that ``path`` names, if it names one
     of this process's own: ``/dev/fd/N``, ``/proc/self/fd/N``,
-    ``/proc/PID/fd/N`` with PID this process, ``/dev/stdin``,
-    ``/dev/stdout``, ``/dev/stderr``, or a symbolic link (of any depth, in
-    any component) leading to one of them; ``-`` is 1.  Else None.
-
-    The links are followed one at a time and the chain stops at the
-    descriptor's own entry: following that one too (``realpath``) would
-    give the file behind the descriptor, which is exactly what must not be
-    replaced.  Whether N is open is not checked here.
+    ``/proc/thread-self/fd/N``, ``/proc/PID/fd/N`` or
+    ``/proc/PID/task/TID/fd/N`` with PID this process (TID one of its
+    threads), ``/dev/stdin``, ``/dev/stdout``, ``/dev/stderr``, or a
+    symbolic link (of any depth, in any component) leading to one of them;
+    ``-`` is 1.  Else None (another process's descriptor: see
+    descriptor_entry).  Whether N is open is not checked here.
     """
     if path == "-":
         return 1
-    folders = _descriptor_folders()
+    entry = descriptor_entry(path)
+    if entry is None or entry[1] not in (None, os.getpid()):
+        return None
+    return entry[2]
+
+
+def descriptor_entry(path: str) -> tuple[str, int | None, int] | None:
+    """Where ``path`` leads to a descriptor's own entry: (the entry, the
+    process whose descriptor it is, N), the process None for /dev/stdin,
+    /dev/stdout and /dev/stderr where they are devices; None for a path of
+    its own.
+
+    The links are followed one at a time and the chain stops at the
+    descriptor's own entry, ``/proc/PID/fd/N`` or
+    ``/proc/PID/task/TID/fd/N`` (``/proc/self`` and ``/dev/fd`` lead
+    there): following that one too (``realpath``) would give the file
+    behind the descriptor, which is exactly what must not be replaced.
+    """
     current = os.path.abspath(path)
     for _ in range(64):  # a chain of links longer than the system's own limit (40) ends the walk
         parent, name = os.path.split(current)
         parent = os.path.realpath(parent)
-        if parent in folders and name.isdigit() and name.isascii():
-            return int(name)
+        owner = _descriptor_folder_owner(parent)
+        if owner is not None and name.isdigit() and name.isascii():
+            return os.path.join(parent, name), owner, int(name)
         if parent == "/dev" and name in _STANDARD_NAMES:  # systems where they are devices, not links
-            return _STANDARD_NAMES[name]
+            return current, None, _STANDARD_NAMES[name]
         try:
             link = os.readlink(os.path.join(parent, name))
         except OSError:  # not a link (or not there): a path of its own
@@ -235,16 +260,33 @@ def open_descriptor(path: str) -> int | None:
 
 #: The standard streams' names in /dev.
 _STANDARD_NAMES = {"stdin": 0, "stdout": 1, "stderr": 2}
+#: A folder of descriptors as realpath spells it: a process's, or one of its threads'.
+_DESCRIPTOR_FOLDER = re.compile(r"/proc/(?P<pid>[0-9]+)(?:/task/(?P<tid>[0-9]+))?/fd")
 
 
-def _descriptor_folders() -> set[str]:
-    """The folders whose entries are this process's descriptors, as realpath
-    spells them now (after a fork, /proc/self is another folder)."""
-    folders = {f"/proc/{os.getpid()}/fd"}
-    for folder in ("/dev/fd", "/proc/self/fd"):
-        if os.path.isdir(folder):
-            folders.add(os.path.realpath(folder))
-    return folders
+def _descriptor_folder_owner(folder: str) -> int | None:
+    """The process whose descriptors ``folder`` (a realpath) lists, None if
+    it is no such folder.  A thread's folder (``/proc/TID/fd``) belongs to
+    the process the thread is in: they share their descriptors."""
+    match = _DESCRIPTOR_FOLDER.fullmatch(folder)
+    if match is None or not os.path.isdir(folder):  # /proc/self/task/N/fd of no thread N is no folder
+        return None
+    pid = int(match["pid"])
+    if match["tid"] is None and pid != os.getpid():
+        return _thread_group(pid)
+    return pid
+
+
+def _thread_group(pid: int) -> int:
+    """The process that ``pid`` is a thread of (itself if it is a process, or unknown)."""
+    try:
+        with open(f"/proc/{pid}/status", "rb") as status:
+            for line in status:
+                if line.startswith(b"Tgid:"):
+                    return int(line.split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    return pid
 
 
 @contextmanager
@@ -275,6 +317,42 @@ def _descriptor_output(path: str, descriptor: int) -> Iterator[BinaryIO]:
         raise
     except OSError as error:
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+
+
+@contextmanager
+def _foreign_descriptor_output(path: str, entry: str, pid: int, descriptor: int) -> Iterator[BinaryIO]:
+    """A binary stream onto what another process's descriptor holds open
+    (``/proc/PID/fd/N``; a shell's ``exec 3>>log``): opened again through
+    its entry, never truncated nor replaced, appending where that
+    descriptor appends and otherwise at its offset (which the other process
+    does not see move: the open is this process's own)."""
+    try:
+        with open(f"/proc/{pid}/fdinfo/{descriptor}", "rb") as info:
+            fields = dict(line.split(b":", 1) for line in info.read().splitlines() if b":" in line)
+        flags, offset = int(fields[b"flags"].strip(), 8), int(fields[b"pos"].strip())
+    except (OSError, KeyError, ValueError):
+        raise DataError(f"cannot write {path}: descriptor {descriptor} of process {pid} is not open") from None
+    if flags & os.O_ACCMODE == os.O_RDONLY:
+        raise DataError(f"cannot write {path}: descriptor {descriptor} of process {pid} is open only for reading")
+    mode = os.O_WRONLY | getattr(os, "O_NOCTTY", 0) | (flags & os.O_APPEND)
+    try:
+        opened = os.open(entry, mode)
+    except OSError as error:
+        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    try:
+        if not flags & os.O_APPEND and stat.S_ISREG(os.fstat(opened).st_mode):
+            os.lseek(opened, offset, os.SEEK_SET)
+        with os.fdopen(opened, "wb", closefd=True) as stream:
+            opened = -1
+            yield stream
+            stream.flush()
+    except BrokenPipeError:
+        raise
+    except OSError as error:
+        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    finally:
+        if opened >= 0:
+            os.close(opened)
 
 
 def _standard_stream_closed(descriptor: int) -> bool:
