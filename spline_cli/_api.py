@@ -47,7 +47,7 @@ from spline_cli.common.names import (
 from spline_cli.curves.base import CurveSpec
 from spline_cli.curves.plan import plan
 from spline_cli.model.control import ControlCurve
-from spline_cli.model.numerics import check_finite, overflow
+from spline_cli.model.numerics import check_finite, explained, overflow
 from spline_cli.pipeline.convert import ConvertOptions, resolve, write_sampled
 from spline_cli.sampling.uniform import sample, sample_blocks
 from spline_cli.writers.sampled import SampledCurve, SvgOptions
@@ -89,8 +89,10 @@ class Spline:
         with np.errstate(all="ignore"):  # an overflow is the DataError below
             curve_plan = plan(control, spec)
             curve = curve_plan.build()
-        if not curve.is_finite():
-            raise overflow()
+        # as convert: a curve near the top of double range is refused where its positions are not computed
+        # from finite numbers (linear's long steps are); a measure that overflows is refused when asked for
+        if not getattr(curve, "positions_finite", curve.is_finite)():
+            raise explained(overflow(), spec.curve_type)
         self._control, self._spec, self._samples = control, spec, samples
         self._plan, self._curve = curve_plan, curve
         self._length: float | None = None
@@ -203,8 +205,11 @@ class Spline:
         [[0.0, 0.0], [0.5, 0.5], [1.0, 1.0], [1.5, 0.5], [2.0, 0.0]]
         """
         n = self._samples if n is None else _whole(n, "n")
-        with np.errstate(all="ignore"):
-            return sample(self._curve, n)
+        try:
+            with np.errstate(all="ignore"):
+                return sample(self._curve, n)
+        except DataError as error:
+            raise explained(error, self.type) from None
 
     def sample_spacing(self, d: float) -> Array:
         """Sample at equal arc-length steps ``d`` along the whole curve (``convert --spacing d``).
@@ -237,8 +242,7 @@ class Spline:
         d = _positive(d, "d")
         with np.errstate(all="ignore"):
             points = by_spacing(self._curve, d)
-        check_finite(points)
-        return points
+        return self._finite(points)
 
     def sample_tolerance(self, e: float) -> Array:
         """Adaptive sampling (``convert --tolerance e``): few points, the
@@ -274,8 +278,7 @@ class Spline:
         e = _positive(e, "e")
         with np.errstate(all="ignore"):
             points = by_tolerance(self._curve, e)
-        check_finite(points)
-        return points
+        return self._finite(points)
 
     # ------------------------------------------------------------ measuring
 
@@ -356,6 +359,7 @@ class Spline:
             if order == 0:  # the exact end point, as the samples end on it
                 last = (where == self.segment_count - 1) & (at == 1.0)
                 values[last] = np.asarray(self._curve.end_point, dtype=float)
+        self._finite(values)
         return values[0] if scalar else values
 
     def curvature(self, t: ArrayLike | None = None, *, segment: ArrayLike | None = None,
@@ -392,6 +396,7 @@ class Spline:
         where, at, scalar = self._parameters(t, segment, u)
         with np.errstate(all="ignore"):
             values = self._curve.curvature(where, at)
+        self._finite(values)
         return float(values[0]) if scalar else values
 
     def arc_length(self) -> float:
@@ -410,7 +415,8 @@ class Spline:
         """
         if self._length is None:
             with np.errstate(all="ignore"):
-                self._length = float(self._curve.arc_length().total)
+                length = float(self._curve.arc_length().total)
+            self._length = float(self._finite(np.array([length]))[0])
         return self._length
 
     def bounding_box(self) -> tuple[Array, Array]:
@@ -430,7 +436,7 @@ class Spline:
         """
         with np.errstate(all="ignore"):
             low, high = self._curve.bounding_box()
-        return np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+        return self._finite(np.asarray(low, dtype=float)), self._finite(np.asarray(high, dtype=float))
 
     def bezier(self) -> Array:
         """The exact cubic Bézier control points of every segment (what
@@ -462,8 +468,15 @@ class Spline:
             inner = self._curve.bezier_controls()
             start = np.asarray(self._curve.coeffs[:, 3], dtype=float)
         controls = np.concatenate([start[:, None, :], inner], axis=1)
-        check_finite(controls)
-        return controls
+        return self._finite(controls)
+
+    def _finite(self, values: np.ndarray) -> np.ndarray:
+        """``values``, if they are all finite; else convert's overflow error for this curve."""
+        try:
+            check_finite(values)
+        except DataError as error:
+            raise explained(error, self.type) from None
+        return values
 
     # ------------------------------------------------------------ parameters
 

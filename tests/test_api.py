@@ -278,7 +278,7 @@ def test_spline_methods_refuse_bad_arguments(call, message):
 
 
 def test_a_curve_beyond_double_range_is_refused():
-    with pytest.raises(spline_cli.DataError, match="range of double precision"):
+    with pytest.raises(spline_cli.DataError, match="cardinal cannot be computed this near the top of double precision"):
         spline_cli.build([[0, 0], [1.7e308, 1.7e308], [-1.7e308, 0], [1, 1]])
 
 

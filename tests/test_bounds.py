@@ -262,6 +262,74 @@ def test_a_curve_that_truly_leaves_the_range_is_still_refused() -> None:
     assert code == 1 and "leaves the range of double precision" in stderr
 
 
+def cli_lines(command: str, text: str, *args: str) -> tuple[int, str]:
+    result = CliRunner().invoke(cli, [command, "--from", "csv", *args, "-"], input=text, prog_name="spline-cli")
+    return result.exit_code, result.stderr
+
+
+def test_the_python_api_builds_the_huge_linear_curve_that_convert_samples() -> None:
+    """spline_cli.build takes convert's path: the samples are convert's,
+    float for float; a derivative, curvature, arc length or Bezier control
+    there is refused with convert's (and info's) overflow line."""
+    import spline_cli
+
+    points = [[HUGE, 0.0], [-HUGE, 1.0], [1e308, 2.0]]
+    code, rows, _ = convert_rows("".join(f"{x!r},{y!r}\n" for x, y in points), "-t", "linear", "-n", "4")
+    spline = spline_cli.build(points, type="linear")
+    assert code == 0 and spline.sample(4).tobytes() == rows.tobytes()
+    assert spline.evaluate(0.5).tolist() == [0.0, 0.5]
+    _, convert_line = cli_lines("convert", f"{HUGE},0\n{-HUGE},1\n", "-t", "linear", "--fields", "x,dx")
+    info_code, info_line = cli_lines("info", f"{HUGE},0\n{-HUGE},1\n", "-t", "linear")
+    assert info_code == 1 and convert_line.rstrip("\n").endswith(info_line.rstrip("\n").split(": ", 2)[-1])
+    for measure in (lambda: spline.derivative(0.5), lambda: spline.curvature(0.5), spline.arc_length,
+                    spline.bezier):
+        with pytest.raises(spline_cli.DataError) as raised:
+            measure()
+        assert convert_line.rstrip("\n").endswith(str(raised.value))
+
+
+#: Each curve type but linear and polynomial, with points (x increasing) whose y differences overflow.
+NEAR_THE_TOP = [("cardinal", ""), ("catmull-rom", ""), ("bspline", ""), ("hermite", ",1,0"), ("natural", ""),
+                ("monotone", ""), ("cardinal", "--knots x")]
+
+
+@pytest.mark.parametrize("curve_type, extra", NEAR_THE_TOP)
+def test_other_types_near_the_top_are_refused_with_their_cause_by_every_command(curve_type, extra) -> None:
+    """Their coefficients are differences of the points, which overflow
+    (p_k+1 - p_k = -3.4e308): convert, info and the Python API refuse with
+    one line that names the type and the cause, exit 1 (docs/reference.md section 7)."""
+    import spline_cli
+    from spline_cli.model.numerics import near_the_top
+
+    ys = [HUGE, -HUGE, HUGE, -1e308]
+    args = ["-t", curve_type]
+    if extra == "--knots x":
+        args += ["--knots", "x"]
+    tangents = extra.startswith(",")
+    header = "x,y,dx,dy\n" if tangents else "x,y\n"
+    text = header + "".join(f"{index},{y!r}{extra if tangents else ''}\n" for index, y in enumerate(ys))
+    expected = f"spline-cli: error: <stdin>:2: {near_the_top(curve_type)}\n"  # the curve starts on line 2
+    assert cli_lines("convert", text, *args) == (1, expected)
+    assert cli_lines("convert", text, *args, "--to", "svg") == (1, expected)
+    assert cli_lines("info", text, *args) == (1, expected)
+    points = [[float(index), y] for index, y in enumerate(ys)]
+    with pytest.raises(spline_cli.DataError) as raised:
+        spline_cli.build(points, type=curve_type, tangents=[[1.0, 0.0]] * 4 if tangents else None,
+                         knots="x" if extra == "--knots x" else "uniform").sample()
+    assert str(raised.value) == near_the_top(curve_type)
+
+
+def test_a_small_curve_near_the_top_among_many_is_named_once_with_its_cause() -> None:
+    """Named once: a curve sampled at once was named twice (``curve 1: curve 1:``)."""
+    from spline_cli.model.numerics import near_the_top
+
+    text = "0,0\n1,1\n2,0\n\n" + f"0,{HUGE}\n1,{-HUGE}\n2,0\n\n" + "0,0\n1,1\n2,0\n"
+    assert cli_lines("convert", text) == (1, f"spline-cli: error: <stdin>:5: curve 1: {near_the_top('cardinal')}\n")
+    # and linear samples it, batched or not
+    code, rows, _ = convert_rows(text, "-t", "linear", "-n", "1")
+    assert code == 0 and rows[3:6].tolist() == [[1.0, 0.0, HUGE], [1.0, 1.0, -HUGE], [1.0, 2.0, 0.0]]  # curve,x,y
+
+
 # ---------------------------------------------------------------- file names as the shell shows them
 
 

@@ -324,10 +324,12 @@ def test_curves_with_different_dimensions_are_bad_data(workdir):
 
 
 def test_curve_leaving_double_range_in_a_late_segment_leaves_the_output_alone(workdir):
+    from spline_cli.model.numerics import near_the_top
+
     rows = "".join(f"{i},0,1,0\n" for i in range(6000))
     put("far.csv", "x,y,dx,dy\n" + rows + "1.7e308,0,1e308,0\n1.7e308,1,-1e308,0\n")
     assert data_error("far.csv", "-t", "hermite") == (
-        "spline-cli: error: far.csv:2: the curve leaves the range of double precision numbers (values too large)")
+        f"spline-cli: error: far.csv:2: {near_the_top('hermite')}")
 
 
 def test_too_many_samples_is_refused(workdir):

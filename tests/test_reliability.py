@@ -140,12 +140,13 @@ def test_extreme_points_give_finite_output_without_warnings_for_every_type_and_p
 @pytest.mark.parametrize("ends", ["double", "clamped"])
 @pytest.mark.parametrize("alpha", ["0", "0.5", "1"])
 def test_a_reflected_phantom_point_beyond_double_range_is_a_data_error_not_inf(workdir, ends, alpha):
+    from spline_cli.model.numerics import near_the_top
+
     # p_-1 = 2 p_0 - p_1 = 2 * 1.7e308 + 1.7e308 cannot be represented
     text = points_csv([(1.7e308, 0), (-1.7e308, 1), (1.7e308, 2), (-1.7e308, 3)])
     result = invoke("convert", "-t", "catmull-rom", "-e", ends, "--alpha", alpha, "-o", "out.csv", stdin=text)
     assert result.exit_code == 1
-    assert result.stderr == ("spline-cli: error: <stdin>:2: the curve leaves the range of double precision numbers"
-                             " (values too large)\n")
+    assert result.stderr == f"spline-cli: error: <stdin>:2: {near_the_top('catmull-rom')}\n"
     assert_untouched(workdir)
 
 
@@ -153,7 +154,7 @@ def test_a_reflected_phantom_point_beyond_double_range_is_a_data_error_not_inf(w
 def test_an_overflowing_curve_never_writes_inf(workdir, fmt):
     result = invoke("convert", "-t", "hermite", "--to", fmt, "-o", "out.csv",
                     stdin="x,y,dx,dy\n0,0,1e308,0\n1.7e308,0,1e308,0\n")
-    assert result.exit_code == 1 and "leaves the range of double precision" in result.stderr
+    assert result.exit_code == 1 and "hermite cannot be computed this near the top" in result.stderr
     assert_untouched(workdir)
 
 

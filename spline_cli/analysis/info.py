@@ -56,7 +56,7 @@ from spline_cli.common.errors import DataError, encodable
 from spline_cli.common.names import CONTINUITY_TOLERANCE
 from spline_cli.model.control import ControlCurve
 from spline_cli.model.curve import ARC_BLOCK, ArcLength, Curve
-from spline_cli.model.numerics import check_finite, norms, overflow
+from spline_cli.model.numerics import check_finite, explained, norms, overflow
 from spline_cli.sampling.uniform import piece_blocks
 
 __all__ = [
@@ -650,8 +650,10 @@ def inspect_curves(curves: list[ControlCurve], options: Any, tolerance: float = 
     infos = []
     for index, control in enumerate(curves):
         label = control.curve_id if control.curve_id is not None else index
+        curve_type = None
         try:
             spec, samples = resolve(control, options.settings, options.explicit)
+            curve_type = spec.curve_type
             with np.errstate(all="ignore"):
                 curve_plan = plan(control, spec)
             limit = max_samples if max_samples is not None else getattr(options, "max_samples", None)
@@ -661,6 +663,7 @@ def inspect_curves(curves: list[ControlCurve], options: Any, tolerance: float = 
             info = inspect_plan(control, curve_plan, spec.curve_type, spec.ends, spec.tension, spec.alpha,
                                 samples, label, tolerance, groups, chunk_segments, spec.knots)
         except DataError as error:
+            explained(error, curve_type)
             if several:
                 error.message = f"curve {label!r}: {error.message}"
             raise error.located(control.source, control.line) from None

@@ -176,6 +176,19 @@ class PiecewiseCubic(Curve):
     def is_finite(self) -> bool:
         return bool(np.isfinite(self.coeffs).all())
 
+    def positions_finite(self) -> bool:
+        """Whether every position is computed from finite numbers: the
+        coefficients are finite, except the slopes of straight steps that
+        evaluate reads as (1 - u) d_k + u d_k+1 (``_long_steps``)."""
+        finite = np.isfinite(self.coeffs)
+        if finite.all():
+            return True
+        steps = self._long_steps
+        if steps is None:
+            return False
+        finite[:, 2] |= steps
+        return bool(finite.all())
+
     def critical_points(self) -> tuple[np.ndarray, np.ndarray]:
         """(segment, u) where some coordinate has P'(u) = 0, 0 < u < 1: the
         roots of 3a u^2 + 2b u + c, in their stable form."""

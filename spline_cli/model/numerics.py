@@ -85,9 +85,35 @@ def curvature_from(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     return np.where(a == 0.0, 0.0, kappa)
 
 
+#: The overflow error's message (a curve value, derivative or measure is not representable).
+OVERFLOW = "the curve leaves the range of double precision numbers (values too large)"
+#: The curve types computed near the top of double range wherever their values are finite:
+#: linear's steps as (1 - u) p_k + u p_k+1, polynomial with an exact power-of-two scale.
+COMPUTED_NEAR_THE_TOP = ("linear", "polynomial")
+
+
 def overflow() -> DataError:
     """The error for a curve whose values cannot be represented."""
-    return DataError("the curve leaves the range of double precision numbers (values too large)")
+    return DataError(OVERFLOW)
+
+
+def near_the_top(curve_type: str) -> str:
+    """Why a curve of ``curve_type`` (not linear or polynomial) overflows:
+    its coefficients are differences and sums of the points (windows
+    relative to p_k, tangents p_k+1 - p_k-1), which overflow before the
+    curve itself need leave the range."""
+    return (f"{curve_type} cannot be computed this near the top of double precision (about 1.8e308): its"
+            " coefficients (differences of the points) or values overflow; only linear and polynomial curves"
+            " are computed there (or scale the data down)")
+
+
+def explained(error: DataError, curve_type: str | None) -> DataError:
+    """``error``, if it is the overflow error of a curve type other than
+    linear and polynomial, with the cause said instead (near_the_top):
+    convert, info, diff's inputs and the Python API give the same line."""
+    if curve_type is not None and curve_type not in COMPUTED_NEAR_THE_TOP and error.message.endswith(OVERFLOW):
+        error.message = error.message[: -len(OVERFLOW)] + near_the_top(curve_type)
+    return error
 
 
 def check_finite(values: np.ndarray) -> None:

@@ -26,6 +26,7 @@ from spline_cli.curves.plan import CurveSpec, plan
 from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
 from spline_cli.curves.settings import resolve as resolve_settings
 from spline_cli.model.control import ControlCurve
+from spline_cli.model.numerics import explained
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
 from spline_cli.readers.files import read_curves
 from spline_cli.sampling.uniform import (
@@ -104,8 +105,10 @@ def sample_curves(
     batch = _Batch(curves, options, several, sampled)
     for index, curve in enumerate(curves):
         context = _describe(curve, index, several)
+        curve_type = None
         try:
             spec, samples = resolve(curve, options)
+            curve_type = spec.curve_type
             curve_plan = plan(curve, spec)
             if batch.takes(index, curve_plan, (spec, samples, curve.dims, curve.tangents is None)):
                 continue
@@ -113,7 +116,7 @@ def sample_curves(
             sampled.append(_sample_one(curve, index, context, curve_plan, spec, samples, options, warn))
         except DataError as error:
             batch.flush()
-            error.message = context + error.message
+            _name_curve(explained(error, curve_type), context)
             raise error.located(curve.source, curve.line) from None
     batch.flush()
     dims = {curve.dims for curve in sampled}
@@ -138,7 +141,7 @@ def _sample_one(curve: ControlCurve, index: int, context: str, curve_plan, spec:
             " oscillates wildly between the points (the lecture's argument for splines);"
             " consider --type cardinal"
         )
-    blocks = _locate(curve, context, points)
+    blocks = _locate(curve, context, points, spec.curve_type)
     if options.fields is not None:  # the chosen columns, along the coordinates
         from spline_cli.analysis.fields import field_blocks, streamed_field_blocks
         from spline_cli.common.fields import check_fields
@@ -146,7 +149,7 @@ def _sample_one(curve: ControlCurve, index: int, context: str, curve_plan, spec:
         check_fields(options.fields, curve.dims)
         columns = (field_blocks(curve_plan, options.fields, samples, blocks) if stream is None
                    else streamed_field_blocks(curve_plan, options.fields, stream))
-        blocks = _locate(curve, context, columns)
+        blocks = _locate(curve, context, columns, spec.curve_type)
     # a short curve is sampled now, so that its errors come before any output
     short = total <= EAGER_SAMPLES if total is not None else curve_plan.segment_count <= EAGER_STREAMED_SEGMENTS
     if short:
@@ -214,7 +217,7 @@ class _Batch:
                     self.sampled[index] = _sample_one(curve, index, context, curve_plan, spec, samples,
                                                       self.options, lambda message: None)
                 except DataError as error:
-                    error.message = context + error.message
+                    _name_curve(explained(error, spec.curve_type), context)
                     raise error.located(curve.source, curve.line) from None
             return
         samples = self.kind[1]
@@ -256,18 +259,24 @@ def _already_sampled(points: np.ndarray):
     return lambda: iter((points,))
 
 
-def _locate(curve: ControlCurve, context: str, factory):
-    """The block factory ``factory`` with errors that name the curve (once)."""
+def _locate(curve: ControlCurve, context: str, factory, curve_type: str | None = None):
+    """The block factory ``factory`` with errors that name the curve (once)
+    and, for an overflow, its cause (model.numerics.explained)."""
 
     def blocks():
         try:
             yield from factory()
         except DataError as error:
-            if not error.message.startswith(context):
-                error.message = context + error.message
+            _name_curve(explained(error, curve_type), context)
             raise error.located(curve.source, curve.line) from None
 
     return blocks
+
+
+def _name_curve(error: DataError, context: str) -> None:
+    """Begin the message with ``curve ID: `` once (a curve sampled now was named by _locate already)."""
+    if not error.message.startswith(context):
+        error.message = context + error.message
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
