@@ -332,3 +332,134 @@ def test_only_one_run_of_small_curves_is_held_sampled_at_a_time():
     for curve, samples in zip(curves, firsts, strict=True):
         alone = np.concatenate(list(uniform.sample_blocks(plan(curve, CurveSpec()), 16)))
         assert samples.tobytes() == alone.tobytes()
+
+
+# ---------------------------------------------------------------- many small curves held as arrays
+
+
+def two_point_table(count: int, seed: int) -> str:
+    rows = np.round(np.random.default_rng(seed).random((count, 2, 2)) * 100, 2).tolist()
+    return "\n".join(f"{a!r},{b!r}\n{c!r},{d!r}\n" for (a, b), (c, d) in rows)
+
+
+def test_a_table_of_many_curves_reads_as_arrays_the_same_curves_as_line_by_line(monkeypatch):
+    from spline_cli.model.control import ControlCurves
+    from spline_cli.readers import table
+
+    text = "x,y\n" + small_curves_text(3000, 21, points=3) + "\n\n\n" + small_curves_text(50, 22, points=1)
+    lazy = table.parse_csv(text)
+    assert isinstance(lazy, list)  # few curves: a list, as always
+    monkeypatch.setattr(table, "LAZY_CURVES", 0)
+    lazy = table.parse_csv(text)
+    # the first block (FIRST_BLOCK_BYTES) settles the layout line by line, a curve each; the rest are arrays
+    assert isinstance(lazy, ControlCurves) and len(lazy.parts()) < 2000
+    monkeypatch.setattr(table.CsvParser, "_feed_plain", lambda self, raw, first_line: False)
+    alone = table.parse_csv(text)
+    assert len(lazy) == len(alone) == 3050
+    for read, reference in zip(lazy, alone, strict=True):
+        assert read.points.tobytes() == reference.points.tobytes() and read.line == reference.line
+        assert read.line_of(len(read.points) - 1) == reference.line_of(len(reference.points) - 1)
+    assert lazy[-1].points.tolist() == alone[-1].points.tolist() and lazy[1234].line == alone[1234].line
+
+
+ARRAY_KINDS = [("cardinal", "clamped"), ("cardinal", "open"), ("cardinal", "closed"), ("cardinal", "zero"),
+               ("catmull-rom", "clamped"), ("catmull-rom", "closed"), ("catmull-rom", "double"),
+               ("bspline", "clamped"), ("bspline", "double"), ("bspline", "closed"), ("linear", "clamped"),
+               ("linear", "closed")]
+
+
+@pytest.mark.parametrize("curve_type, ends", ARRAY_KINDS)
+def test_many_small_curves_held_as_arrays_give_the_bytes_of_each_alone(tmp_path, monkeypatch, curve_type, ends):
+    from spline_cli.readers import table
+
+    text = small_curves_text(400, 23, points=4) + "\n" + small_curves_text(300, 24, points=5)
+    args = ("--type", curve_type, "--ends", ends, "-n", "3")
+    monkeypatch.setattr(table, "LAZY_CURVES", 0)
+    arrays = convert_text(tmp_path, text, "csv", *args)
+    monkeypatch.setattr(table, "LAZY_CURVES", 10**9)
+    monkeypatch.setattr(uniform, "SMALL_SEGMENTS", 0)  # every curve alone
+    alone = convert_text(tmp_path, text, "csv", *args)
+    assert arrays[0] == 0 and arrays == alone
+
+
+def test_hermite_curves_held_as_arrays_give_the_bytes_of_each_alone(tmp_path, monkeypatch):
+    from spline_cli.readers import table
+
+    rows = np.round(np.random.default_rng(25).random((500, 3, 4)), 3).tolist()
+    text = "x,y,dx,dy\n" + "\n".join("".join(f"{x},{y},{dx},{dy}\n" for x, y, dx, dy in curve) for curve in rows)
+    monkeypatch.setattr(table, "LAZY_CURVES", 0)
+    arrays = convert_text(tmp_path, text, "csv", "--type", "hermite", "--ends", "closed")
+    monkeypatch.setattr(table, "LAZY_CURVES", 10**9)
+    monkeypatch.setattr(uniform, "SMALL_SEGMENTS", 0)
+    assert arrays[0] == 0 and arrays == convert_text(tmp_path, text, "csv", "--type", "hermite", "--ends", "closed")
+
+
+@pytest.mark.parametrize("bad, message", [
+    ("0,0\n", "curve 700: cardinal with --ends clamped needs at least 2 points, got 1"),
+    ("1e308,0\n-1e308,1\n1e308,2\n-1e308,3\n", "curve 700: bspline cannot be computed this near the top"),
+])
+def test_a_bad_curve_among_many_held_as_arrays_is_named_as_alone(tmp_path, monkeypatch, bad, message):
+    from spline_cli.readers import table
+
+    text = small_curves_text(700, 26) + "\n" + bad + "\n" + small_curves_text(300, 27)
+    args = ("--type", "bspline") if "bspline" in message else ()
+    monkeypatch.setattr(table, "LAZY_CURVES", 0)
+    arrays = convert_text(tmp_path, text, "csv", *args)
+    monkeypatch.setattr(table, "LAZY_CURVES", 10**9)
+    assert arrays[0] == 1 and arrays == convert_text(tmp_path, text, "csv", *args)
+    assert message in arrays[2] and arrays[2].count("\n") == 1
+
+
+def test_curves_held_as_arrays_in_several_inputs_are_numbered_on(tmp_path, monkeypatch):
+    from click.testing import CliRunner
+
+    from spline_cli.cli.app import cli
+    from spline_cli.readers import table
+
+    for name, seed in (("a.csv", 28), ("b.csv", 29)):
+        (tmp_path / name).write_text(small_curves_text(200, seed, points=2))
+
+    def run() -> bytes:
+        result = CliRunner().invoke(cli, ["convert", str(tmp_path / "a.csv"), str(tmp_path / "b.csv"), "-n", "2"])
+        assert result.exit_code == 0
+        return result.stdout_bytes
+
+    monkeypatch.setattr(table, "LAZY_CURVES", 0)
+    arrays = run()
+    assert b"\n399," in arrays
+    monkeypatch.setattr(table, "LAZY_CURVES", 10**9)
+    assert arrays == run()
+
+
+def held_and_written(tmp_path: Path, count: int) -> tuple[int, int]:
+    """(bytes held once read, peak bytes added while planned, sampled and
+    written as CSV) for a table of ``count`` two-point curves."""
+    from spline_cli.pipeline.convert import read_all, sample_curves, write_sampled
+
+    source = tmp_path / f"pairs{count}.csv"
+    source.write_text(two_point_table(count, 30))
+    options = ConvertOptions()
+    tracemalloc.start()
+    try:
+        curves = read_all([str(source)], None, options, lambda message: None)
+        held = tracemalloc.get_traced_memory()[0]
+        tracemalloc.reset_peak()
+        with open(tmp_path / "out.csv", "wb") as stream:
+            write_sampled(stream, sample_curves(curves, options, runs=True), "csv", options)
+        written = tracemalloc.get_traced_memory()[1] - held
+    finally:
+        tracemalloc.stop()
+    assert (tmp_path / "out.csv").read_bytes().count(b"\n") == count * 17 + 1
+    return held, written
+
+
+def test_many_small_curves_cost_no_python_object_each(tmp_path):
+    """Memory proportional to the points with a small constant: each
+    40,000 more two-point curves add about 48 bytes a curve once read (two
+    2-D points, a start and a line) and nearly nothing while planned,
+    sampled and written (a block of samples at a time), where a Python
+    object per curve (a ControlCurve, a plan, a SampledCurve) took 2 KB."""
+    small, large = held_and_written(tmp_path, 20_000), held_and_written(tmp_path, 60_000)
+    more = 40_000
+    assert large[0] - small[0] < 80 * more, f"{(large[0] - small[0]) / more:.0f} bytes a curve held"
+    assert large[1] - small[1] < 80 * more, f"{(large[1] - small[1]) / more:.0f} bytes a curve written"

@@ -25,7 +25,7 @@ from spline_cli.common.names import DEFAULTS, DRAWING_FORMATS, MAX_SAMPLES, Y_DO
 from spline_cli.curves.plan import CurveSpec, plan
 from spline_cli.curves.polynomial import WARN_POINTS as POLYNOMIAL_WARN_POINTS
 from spline_cli.curves.settings import resolve as resolve_settings
-from spline_cli.model.control import ControlCurve
+from spline_cli.model.control import ControlBatch, ControlCurve, ControlCurves
 from spline_cli.model.numerics import explained
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress, describe_inputs
 from spline_cli.readers.files import read_curves
@@ -39,7 +39,7 @@ from spline_cli.sampling.uniform import (
 )
 from spline_cli.writers.csv import write_csv
 from spline_cli.writers.json import write_json
-from spline_cli.writers.sampled import SampledCurve, SvgOptions, mixed_orientations
+from spline_cli.writers.sampled import SampledCurve, SampledRun, SvgOptions, mixed_orientations
 from spline_cli.writers.svg import write_svg
 
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
@@ -87,10 +87,11 @@ def _describe(curve: ControlCurve, index: int, several: bool) -> str:
 
 
 def sample_curves(
-    curves: list[ControlCurve],
+    curves: list[ControlCurve] | ControlCurves,
     options: ConvertOptions,
     warn: Callable[[str], None] = lambda message: None,
-) -> list[SampledCurve]:
+    runs: bool = False,
+) -> list[SampledCurve | SampledRun]:
     """Plan and sample every curve; errors name the file, line and curve.
 
     Every curve is checked before anything is written.  Curves of up to
@@ -98,12 +99,16 @@ def sample_curves(
     before any output; longer ones are sampled while they are written, a
     chunk of segments at a time, in flat memory and with the same bytes.
     Runs of small curves of one kind are checked here and sampled when
-    written, many at a time (sampling.uniform.SampledTogether).
+    written, many at a time (sampling.uniform.SampledTogether).  With
+    ``runs`` (CSV output), a table's curves held as arrays (ControlBatch)
+    are planned, checked and sampled as arrays, a SampledRun for all of
+    them, when they are all small curves of a type that needs nothing of
+    each curve but its points (_sample_arrays); else curve by curve.
     """
     several = len(curves) > 1
-    sampled: list[SampledCurve | None] = []
+    sampled: list[SampledCurve | SampledRun | None] = []
     batch = _Batch(curves, options, several, sampled)
-    for index, curve in enumerate(curves):
+    for index, curve in _each_curve(curves, runs and batch.simple, options, batch):
         context = _describe(curve, index, several)
         curve_type = None
         try:
@@ -126,6 +131,84 @@ def sample_curves(
             source=curves[0].source,
         )
     return sampled
+
+
+#: The types whose plan needs nothing of a curve but its points (and given tangents), checked by the
+#: registry's counts alone: their curves held as arrays are planned and sampled as arrays.
+ARRAY_TYPES = ("cardinal", "catmull-rom", "bspline", "linear", "hermite")
+
+
+def _each_curve(curves: list[ControlCurve] | ControlCurves, runs: bool, options: ConvertOptions,
+                batch: _Batch) -> Iterator[tuple[int, ControlCurve]]:
+    """(index, curve) of every curve sampled one at a time; with ``runs``,
+    the arrays of a ControlBatch are sampled at once where they can be (a
+    SampledRun appended to ``batch.sampled``) and their curves not given."""
+    if not isinstance(curves, ControlCurves):
+        yield from enumerate(curves)
+        return
+    index = 0
+    for part in curves.parts():
+        if not isinstance(part, ControlBatch):
+            yield index, part
+            index += 1
+            continue
+        if runs:
+            batch.flush()  # in order
+            run = _sample_arrays(part, index, options, len(curves) > 1)
+            if run is not None:
+                batch.sampled.append(run)
+                index += len(part)
+                continue
+        for position in range(len(part)):
+            yield index, part.curve(position)
+            index += 1
+
+
+def _sample_arrays(part: ControlBatch, offset: int, options: ConvertOptions, several: bool) -> SampledRun | None:
+    """The curves of ``part`` planned, checked and sampled as arrays, in
+    blocks of whole curves of at most CHUNK_SAMPLES samples (checked now,
+    sampled again when written: one block held at a time); None when they
+    are not all small curves of an ARRAY_TYPES type with its counts right,
+    or a sample is not finite: then each is done alone, whose errors name it."""
+    from spline_cli.common.registry import TYPES
+    from spline_cli.sampling.uniform import SMALL_SEGMENTS, sample_arrays
+
+    try:
+        spec, samples = resolve(part.curve(0), options)  # the curves of a table have no options of their own
+        first = plan(part.curve(0), spec)
+    except DataError:
+        return None
+    if (spec.curve_type not in ARRAY_TYPES or spec.knots != "uniform" or not can_sample_together(first)
+            or first.padding.over_x or (part.tangents is None) != (first.tangents is None)):
+        return None
+    record = TYPES[spec.curve_type]
+    counts = np.diff(part.starts)
+    segments = counts + record.offsets(spec.knots)[spec.ends]
+    totals = segments * samples + 1
+    if (counts.min() < record.minimum_points(spec.ends, spec.knots) or segments.min() < 1
+            or segments.max() > SMALL_SEGMENTS or totals.max() > min(CHUNK_SAMPLES, options.max_samples)):
+        return None
+    # blocks of whole curves: a new block where the running total passes a multiple of CHUNK_SAMPLES
+    running = np.cumsum(totals)
+    cuts = [0]
+    while cuts[-1] < segments.shape[0]:
+        limit = (running[cuts[-1] - 1] if cuts[-1] else 0) + CHUNK_SAMPLES
+        cuts.append(max(cuts[-1] + 1, int(np.searchsorted(running, limit, side="right"))))
+
+    def block(first_curve: int, stop: int) -> np.ndarray | None:
+        return sample_arrays(first, part.points, part.tangents, part.starts[first_curve : stop + 1],
+                             segments[first_curve:stop], samples)
+
+    bounds = list(zip(cuts[:-1], cuts[1:], strict=True))
+    if any(block(first_curve, stop) is None for first_curve, stop in bounds):
+        return None
+
+    def chunks() -> Iterator[np.ndarray]:
+        for first_curve, stop in bounds:
+            yield block(first_curve, stop)
+
+    return SampledRun(np.arange(offset, offset + len(part)), totals, chunks, [stop - start for start, stop in bounds],
+                      part.points.shape[1], int(totals.sum()), y_down=part.input_format in Y_DOWN_FORMATS)
 
 
 def _sample_one(curve: ControlCurve, index: int, context: str, curve_plan, spec: CurveSpec, samples: int,
@@ -196,7 +279,7 @@ class _Batch:
         if kind != self.kind or self.count + total > CHUNK_SAMPLES:
             self.flush()
         self.kind = kind
-        self.members.append((index, curve_plan))
+        self.members.append((index, curve_plan, len(self.sampled)))  # the curve's place in ``sampled``
         self.count += total
         self.sampled.append(None)
         return True
@@ -207,24 +290,24 @@ class _Batch:
         members, self.members, self.count = self.members, [], 0
         if not members:
             return
-        group = SampledTogether([curve_plan for _, curve_plan in members], self.kind[1])
+        group = SampledTogether([curve_plan for _, curve_plan, _ in members], self.kind[1])
         if not group.check():
-            for index, curve_plan in members:
+            for index, curve_plan, slot in members:
                 curve = self.curves[index]
                 context = _describe(curve, index, self.several)
                 try:
                     spec, samples = resolve(curve, self.options)
-                    self.sampled[index] = _sample_one(curve, index, context, curve_plan, spec, samples,
-                                                      self.options, lambda message: None)
+                    self.sampled[slot] = _sample_one(curve, index, context, curve_plan, spec, samples,
+                                                     self.options, lambda message: None)
                 except DataError as error:
                     _name_curve(explained(error, spec.curve_type), context)
                     raise error.located(curve.source, curve.line) from None
             return
         samples = self.kind[1]
-        for position, (index, curve_plan) in enumerate(members):
+        for position, (index, curve_plan, slot) in enumerate(members):
             total = curve_plan.segment_count * samples + 1
-            self.sampled[index] = _sampled_curve(self.curves[index], index, group.chunks(position), curve_plan,
-                                                 total, samples)
+            self.sampled[slot] = _sampled_curve(self.curves[index], index, group.chunks(position), curve_plan,
+                                                total, samples)
 
 
 def _sampling(curve_plan, options: ConvertOptions, samples: int):
@@ -303,13 +386,14 @@ def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, optio
 
 def read_all(
     inputs: Iterable[str], fmt: str | None, options: ConvertOptions, warn: Callable[[str], None]
-) -> list[ControlCurve]:
+) -> list[ControlCurve] | ControlCurves:
     """Read every input's curves, in order."""
     hermite = options.settings["type"] == "hermite"
-    curves: list[ControlCurve] = []
+    curves = ControlCurves()
     for path in inputs:
         curves.extend(read_curves(path, fmt, hermite=hermite, warn=warn, columns=options.columns))
-    return curves
+    # a list, unless a table gave many curves as arrays (readers.table.LAZY_CURVES)
+    return curves if any(isinstance(part, ControlBatch) for part in curves.parts()) else list(curves)
 
 
 def convert(
@@ -332,9 +416,9 @@ def convert(
     with _collector_paused():
         curves = read_all(inputs, input_format, options, warn)
         progress.phase("building curves")
-        sampled = sample_curves(curves, options, warn)
+        sampled = sample_curves(curves, options, warn, runs=fmt == "csv")
     if fmt in DRAWING_FORMATS and options.svg.y_up is None and mixed_orientations(sampled):
-        downs = sorted({curve.source for curve in curves if curve.input_format in Y_DOWN_FORMATS})
+        downs = sorted({curve.source for curve in _parts(curves) if curve.input_format in Y_DOWN_FORMATS})
         warn(f"{', '.join(downs)}: SVG input has y pointing down, the other inputs up: drawing every curve with"
              " y up (say --y-down to draw the SVG as it was drawn)")
     if progress.active:
@@ -343,6 +427,10 @@ def convert(
         sampled = [replace(curve, chunks=progress.counting(curve.chunks)) for curve in sampled]
     with atomic_output(output) as stream:  # the collector runs: svgwrite's document is made of cycles
         write_sampled(stream, sampled, fmt, options)
+
+
+def _parts(curves: list[ControlCurve] | ControlCurves) -> list[ControlCurve | ControlBatch]:
+    return curves.parts() if isinstance(curves, ControlCurves) else curves
 
 
 @contextmanager

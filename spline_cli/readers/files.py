@@ -16,7 +16,7 @@ from typing import Any
 
 from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
 from spline_cli.common.errors import DataError
-from spline_cli.model.control import ControlCurve
+from spline_cli.model.control import ControlCurve, ControlCurves
 from spline_cli.readers import jsonin, shapes
 from spline_cli.readers.sources import Warn, detect_format, no_warning, opened
 from spline_cli.readers.table import FIRST_BLOCK_BYTES, blocks_of, iter_blocks, parse_csv_blocks
@@ -105,9 +105,10 @@ def _naming(warn: Warn, name: str) -> Warn:
     return lambda message: warn(f"{name}: {message}")
 
 
-def _marked(curves: list[ControlCurve], name: str, fmt: str) -> list[ControlCurve]:
-    """The curves, each marked as read from ``name`` in format ``fmt``."""
-    for curve in curves:
+def _marked(curves: list[ControlCurve] | ControlCurves, name: str, fmt: str) -> list[ControlCurve] | ControlCurves:
+    """The curves, each marked as read from ``name`` in format ``fmt`` (a
+    ControlCurves sequence: each of its parts, a batch for all its curves)."""
+    for curve in curves.parts() if isinstance(curves, ControlCurves) else curves:
         curve.source = name
         curve.input_format = fmt
     return curves

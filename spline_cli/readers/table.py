@@ -26,7 +26,7 @@ import numpy as np
 
 from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
 from spline_cli.common.errors import DataError, shortened
-from spline_cli.model.control import ControlCurve
+from spline_cli.model.control import ControlBatch, ControlCurve, ControlCurves
 from spline_cli.readers.layout import Layout, header_layout, header_names, headerless_layout, name_key
 from spline_cli.readers.sources import decode_block, drop_byte_order_mark
 from spline_cli.readers.store import PointStore
@@ -38,6 +38,9 @@ BLOCK_BYTES = 1 << 22
 #: A longer line is refused: the reader holds a whole line in memory, and no
 #: table of points has such lines.  Fields have no limit of their own.
 MAX_LINE_BYTES = 1 << 24
+#: A table of more curves than this, separated by blank lines, gives them as a
+#: ControlCurves sequence (arrays, a ControlCurve made when asked for), not a list.
+LAZY_CURVES = 10_000
 #: Printable ASCII but quotes and comments, tab and newline: a block of only
 #: these may take numpy's C parser for the columns read (others may hold text).
 _PLAIN_BYTES = bytes(range(0x20, 0x7F)).replace(b'"', b"").replace(b"#", b"") + b"\t\n"
@@ -309,6 +312,8 @@ class CsvParser:
         #: The header's names and line, until the first data row settles the layout.
         self.header: tuple[list[str], int] | None = None
         self.groups: dict[Any, _Group] = {}
+        #: Curves wholly inside a block, as arrays: (the block number of the first, its ControlBatch).
+        self.batches: list[tuple[int, ControlBatch]] = []
         self.block = 0
         self.block_has_rows = False
         self.next_line = 1
@@ -327,8 +332,14 @@ class CsvParser:
         anything but printable ASCII (quotes, comments, a CR), a blank line, a
         row of another width, or a value numpy does not read as a finite number."""
         layout = self.layout
-        if raw.translate(None, _PLAIN_BYTES) or not _has_fields(raw, self.delimiter, layout.width):
+        if raw.translate(None, _PLAIN_BYTES):
             return False
+        blank = None
+        if not _has_fields(raw, self.delimiter, layout.width):
+            # blank lines between curves (a table without an id column) are read here too
+            blank = _blank_lines(raw, self.delimiter, layout.width) if layout.curve_id is None else None
+            if blank is None:
+                return False
         text = raw.decode("ascii")
         try:
             with warnings.catch_warnings():
@@ -341,9 +352,15 @@ class CsvParser:
         except ValueError:
             return False
         if table.shape[0] == 0:
+            if blank is not None:  # blank lines alone still end the curve before them
+                self._append_curves(table.reshape(0, len(layout.coordinates) + len(layout.tangents or ())), blank,
+                                    first_line)
             return True
         if not np.isfinite(table).all() or (ids is not None and not np.char.str_len(ids).all()):
             return False  # the line-by-line parser says where
+        if blank is not None:
+            self._append_curves(table, blank, first_line)
+            return True
         if ids is None:
             self._append(self._group(self.block, first_line), table, np.arange(table.shape[0]) + first_line)
         else:
@@ -359,6 +376,43 @@ class CsvParser:
         group.points.append(table[:, :dims])
         if group.tangents is not None:
             group.tangents.append(table[:, dims:])
+
+    def _append_curves(self, table: np.ndarray, blank: np.ndarray, first_line: int) -> None:
+        """Rows of a block whose blank lines (``blank``, one flag per line)
+        separate curves: a blank line after rows ends the curve, as the
+        line-by-line parser counts ``block``.  The first curve may go on from
+        the block before and the last into the next one: they are groups as
+        usual; the curves wholly inside the block are kept as arrays
+        (ControlBatch), not a group each."""
+        data = ~blank
+        ends = blank & np.concatenate([[self.block_has_rows], data[:-1]])  # blank lines that end a curve
+        row_lines = np.flatnonzero(data)
+        keys = self.block + np.cumsum(ends)[row_lines]  # the curve of each row
+        done = int(np.count_nonzero(ends))
+        if done:
+            last_end = int(np.flatnonzero(ends)[-1])
+            self.block_has_rows = bool(data[last_end + 1:].any())
+        else:
+            self.block_has_rows = self.block_has_rows or bool(data.any())
+        self.block += done
+        if row_lines.size == 0:
+            return
+        cuts = np.flatnonzero(np.diff(keys)) + 1  # where each curve's rows begin in ``table``
+        starts = np.concatenate([[0], cuts, [keys.shape[0]]])
+        lines = row_lines + first_line
+        first_key, last_key = int(keys[0]), int(keys[-1])
+        inner_first, inner_stop = (int(starts[1]), int(starts[-2])) if starts.shape[0] > 3 else (0, 0)
+        self._append(self._group(first_key, int(lines[0])), table[: int(starts[1])], lines[: int(starts[1])])
+        if inner_stop > inner_first:
+            dims = len(self.layout.coordinates)
+            rows = table[inner_first:inner_stop]
+            tangents = None if self.layout.tangents is None else np.ascontiguousarray(rows[:, dims:])
+            self.batches.append((first_key + 1, ControlBatch(
+                np.ascontiguousarray(rows[:, :dims]), tangents, starts[1:-1] - inner_first,
+                lines[starts[1:-2]])))
+        if last_key != first_key:
+            begin = int(starts[-2])
+            self._append(self._group(last_key, int(lines[begin])), table[begin:], lines[begin:])
 
     def _append_by_id(self, ids: np.ndarray, table: np.ndarray, first_line: int) -> None:
         """Rows to the groups of their ids, a new id's group made in order of
@@ -454,7 +508,7 @@ class CsvParser:
             raise DataError("no points: the input is empty")
         if self.layout is None:
             self._header_layout()  # a wrong column choice says so before "no data rows"
-        if not self.groups:
+        if not self.groups and not self.batches:
             raise DataError("no points: the input has a header but no data rows")
         curves = []
         for key, group in self.groups.items():
@@ -468,7 +522,37 @@ class CsvParser:
                     point_lines=group.line_runs,
                 )
             )
-        return curves
+        if not self.batches:
+            return curves
+        # no id column: the groups' keys are block numbers, so block order is input order
+        parts: list[tuple[int, Any]] = [*zip(self.groups, curves, strict=True), *self.batches]
+        parts.sort(key=lambda part: part[0])
+        together = ControlCurves([part for _, part in parts])
+        return together if len(together) > LAZY_CURVES else list(together)
+
+
+def _blank_lines(raw: bytes, delimiter: str | None, width: int) -> np.ndarray | None:
+    """For a block of printable ASCII ending with a newline whose lines
+    each have ``width`` fields or are empty: which lines are empty (one
+    flag per line); None if some line is neither."""
+    if not raw.endswith(b"\n"):
+        return None
+    data = np.frombuffer(raw, dtype=np.uint8)
+    newline = data == 10
+    if delimiter is None:
+        gap = newline | (data == 32) | (data == 9)
+        mark = ~gap
+        mark[1:] &= gap[:-1]
+        wanted = width
+    else:
+        mark = data == ord(delimiter)
+        wanted = width - 1
+    events = np.flatnonzero(mark | newline)
+    ends = np.flatnonzero(newline[events])
+    counts = np.diff(ends, prepend=-1) - 1
+    newlines = np.flatnonzero(newline)
+    blank = np.diff(newlines, prepend=-1) == 1
+    return blank if bool(((counts == wanted) | blank).all()) else None
 
 
 def _has_fields(raw: bytes, delimiter: str | None, width: int) -> bool:

@@ -206,3 +206,74 @@ class SampledTogether:
     def chunks(self, index: int):
         """A factory of curve ``index``'s blocks (SampledCurve.chunks)."""
         return lambda: iter((self.samples(index),))
+
+
+# ---------------------------------------------------------------- many small curves held as arrays
+
+
+def padded_rows(padding: Any, points: np.ndarray, starts: np.ndarray, segments: np.ndarray,
+                width: int) -> np.ndarray:
+    """Rows 0 .. S_c + width - 2 of the padded list of every curve c, end to
+    end: what ``padding.rows(points_c, 0, S_c + width - 1)`` gives each
+    curve alone (curves.base.Padding, not over x), for curves whose points
+    are ``points[starts[c]:starts[c + 1]]``.  Shape (sum(S_c + width - 1), dims)."""
+    counts = np.diff(starts)
+    lengths = segments + width - 1
+    curve = np.repeat(np.arange(counts.shape[0]), lengths)
+    index = np.arange(int(lengths.sum())) - np.repeat(np.cumsum(lengths) - lengths, lengths) - padding.before
+    n = counts[curve]
+    if padding.mode == "loop":
+        local = np.mod(index, n)
+    elif padding.mode == "mirror":  # p_-1 = p_1, p_n = p_n-2
+        local = np.where(index < 0, -index, np.where(index >= n, 2 * (n - 1) - index, index))
+    else:
+        local = np.clip(index, 0, n - 1)
+    rows = points[starts[curve] + local]
+    if padding.mode == "reflect":
+        from spline_cli.curves.base import reflect_phantom
+
+        outside = np.flatnonzero((index < 0) | (index >= n))
+        inner = np.where(index[outside] < 0, 1, n[outside] - 2)
+        rows[outside] = reflect_phantom(rows[outside], points[starts[curve[outside]] + inner])
+    return rows
+
+
+def sample_arrays(first: Any, points: np.ndarray, tangents: np.ndarray | None, starts: np.ndarray,
+                  segments: np.ndarray, samples_per_segment: int) -> np.ndarray | None:
+    """The S_c * N + 1 samples of every curve c end to end (points and
+    tangents as in padded_rows; ``first``: the LocalPlan of one of them,
+    whose padding, window width and segment function they all share), byte
+    for byte what sample_blocks gives each curve alone; None if a sample is
+    not finite (each is then sampled alone, so that the error names it).
+    The same arithmetic as sample_together, from arrays instead of plans:
+    no Python object per curve."""
+    from spline_cli.model.cubic import PiecewiseCubic
+
+    width, n = first.width, samples_per_segment
+    padding = first.padding
+    curves = segments.shape[0]
+    lengths = segments + width - 1
+    row_starts = np.cumsum(lengths) - lengths
+    with np.errstate(all="ignore"):
+        rows = padded_rows(padding, points, starts, segments, width)
+        tangent_rows = None if tangents is None else padded_rows(padding, tangents, starts, segments, width)
+        coeffs, _ = first.segments(rows, tangent_rows)
+        done = np.cumsum(segments) - segments
+        coeffs = coeffs[np.repeat(row_starts, segments) + (np.arange(int(segments.sum())) - np.repeat(done, segments))]
+        body = PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), coeffs[-1, 3]).sample_uniform(n)
+        if first.closed:  # a loop ends exactly on its first sample
+            last = body[done * n]
+        elif width == 2:
+            last = rows[row_starts + segments]
+        else:  # the constant term of one more window, its fourth row a copy of the third (weight 0)
+            tails = rows[(row_starts + segments)[:, None] + np.array([0, 1, 2, 2])]
+            last = first.segments(tails.reshape(-1, tails.shape[2]), None)[0][::4, 3]
+    if not (np.isfinite(body).all() and np.isfinite(last).all()):
+        return None
+    totals = segments * n + 1
+    out_starts = np.cumsum(totals) - totals
+    out = np.empty((int(totals.sum()), points.shape[1]))
+    body_curve = np.repeat(np.arange(curves), segments * n)
+    out[out_starts[body_curve] + np.arange(body.shape[0]) - np.repeat(done * n, segments * n)] = body
+    out[out_starts + totals - 1] = last
+    return out

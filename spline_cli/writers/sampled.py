@@ -58,6 +58,36 @@ class SampledCurve:
 
 
 @dataclass
+class SampledRun:
+    """Many small curves sampled together, for CSV output (pipeline.convert:
+    a table of curves without ids, held as arrays), with no Python object
+    per curve.
+
+    labels: (curves,) each curve's label (its position among all curves);
+    counts: (curves,) its number of samples; chunks: called with no
+    arguments, gives a fresh iterator over blocks of whole curves' samples
+    in order, each (rows, dims); block_curves: how many curves each block
+    holds; count: all the samples (progress reports).
+    """
+
+    labels: np.ndarray
+    counts: np.ndarray
+    chunks: Callable[[], Iterable[np.ndarray]]
+    block_curves: list[int]
+    dims: int
+    count: int | None = None
+    y_down: bool = False
+
+    def __len__(self) -> int:
+        return int(self.labels.shape[0])
+
+
+def curve_count(curves: Iterable[SampledCurve | SampledRun]) -> int:
+    """How many curves a writer's list holds (a SampledRun counts its curves)."""
+    return sum(len(curve) if isinstance(curve, SampledRun) else 1 for curve in curves)
+
+
+@dataclass
 class SvgOptions:
     """How write_svg draws (the SVG options of ``convert``)."""
 
