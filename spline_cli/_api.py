@@ -92,7 +92,7 @@ class Spline:
         # as convert: a curve near the top of double range is refused where its positions are not computed
         # from finite numbers (linear's long steps are); a measure that overflows is refused when asked for
         if not getattr(curve, "positions_finite", curve.is_finite)():
-            raise explained(overflow(), spec.curve_type)
+            raise explained(overflow(), spec.curve_type, control.points)
         self._control, self._spec, self._samples = control, spec, samples
         self._plan, self._curve = curve_plan, curve
         self._length: float | None = None
@@ -209,7 +209,7 @@ class Spline:
             with np.errstate(all="ignore"):
                 return sample(self._curve, n)
         except DataError as error:
-            raise explained(error, self.type) from None
+            raise explained(error, self.type, self._control.points) from None
 
     def sample_spacing(self, d: float) -> Array:
         """Sample at equal arc-length steps ``d`` along the whole curve (``convert --spacing d``).
@@ -475,7 +475,7 @@ class Spline:
         try:
             check_finite(values)
         except DataError as error:
-            raise explained(error, self.type) from None
+            raise explained(error, self.type, self._control.points) from None
         return values
 
     # ------------------------------------------------------------ parameters

@@ -252,9 +252,11 @@ def assert_workers_end_and_leave_whole_outputs(workers: list[int], out: Path, st
 
 
 def test_a_batch_whose_stderr_reader_goes_away_leaves_no_worker_behind(tmp_path, many_inputs):
-    """``convert --out-dir o ... 2>&1 | head -1``: the parent dies of SIGPIPE
-    at its second error line; its workers end with it and none keeps the
-    caller's standard output open (a reader there sees its end)."""
+    """``convert --out-dir o ... 2>&1 | head -1``: a standard error that
+    cannot be written loses the messages and nothing else (issue 12), so
+    the batch converts every good file and ends with its own status, 1;
+    its workers end with it and none keeps the caller's standard output
+    open (a reader there sees its end)."""
     out = tmp_path / "out"
     process = start_batch(["convert", "--out-dir", str(out), "--to", "svg", "-n", "64", "-j", "2",
                            *map(str, many_inputs)], tmp_path)
@@ -263,9 +265,12 @@ def test_a_batch_whose_stderr_reader_goes_away_leaves_no_worker_behind(tmp_path,
         first = process.stderr.readline()
         assert first == b"spline-cli: error: " + str(many_inputs[1]).encode() + b":2:2: not a number: 'x'\n"
         workers = children_of(process.pid)
+        assert workers, "no worker seen"
         process.stderr.close()  # what head does after its line
-        assert process.wait(timeout=30) == -signal.SIGPIPE
-        assert_workers_end_and_leave_whole_outputs(workers, out, process.stdout)
+        assert process.wait(timeout=600) == 1
+        assert read_to_end(process.stdout, 5), "a worker still holds the caller's standard output"
+        assert wait_until(lambda: not any(alive(pid) for pid in workers), 5), "workers go on after the batch"
+        assert sorted(os.listdir(out)) == [f"f{index:03d}.svg" for index in range(0, 80, 2)]
     finally:
         end(process, workers)
 

@@ -410,6 +410,23 @@ def test_a_bad_curve_among_many_held_as_arrays_is_named_as_alone(tmp_path, monke
     assert message in arrays[2] and arrays[2].count("\n") == 1
 
 
+@pytest.mark.parametrize("arrays", [True, False], ids=["arrays", "plans"])
+def test_a_linear_curve_near_the_top_among_many_is_sampled_from_its_own_ends(tmp_path, monkeypatch, arrays):
+    """Its step p_k+1 - p_k overflows, and the batched curve's next start
+    is another curve's: the run is checked once for coefficients that are
+    not finite and such a curve sampled alone, (1 - u) p_k + u p_k+1."""
+    from spline_cli.readers import table
+
+    text = small_curves_text(700, 31) + "\n1.7e308,0\n-1.7e308,1\n1e308,2\n\n" + small_curves_text(300, 32)
+    monkeypatch.setattr(table, "LAZY_CURVES", 0 if arrays else 10**9)
+    together = convert_text(tmp_path, text, "csv", "-t", "linear", "-n", "2")
+    monkeypatch.setattr(table, "LAZY_CURVES", 10**9)
+    monkeypatch.setattr(uniform, "SMALL_SEGMENTS", 0)
+    alone = convert_text(tmp_path, text, "csv", "-t", "linear", "-n", "2")
+    assert together[0] == 0 and together == alone
+    assert b"\n700,-3.4999999999999996e+307,1.5\n" in together[1]
+
+
 def test_curves_held_as_arrays_in_several_inputs_are_numbered_on(tmp_path, monkeypatch):
     from click.testing import CliRunner
 

@@ -663,7 +663,7 @@ def inspect_curves(curves: list[ControlCurve], options: Any, tolerance: float = 
             info = inspect_plan(control, curve_plan, spec.curve_type, spec.ends, spec.tension, spec.alpha,
                                 samples, label, tolerance, groups, chunk_segments, spec.knots)
         except DataError as error:
-            explained(error, curve_type)
+            explained(error, curve_type, control.points)
             if several:
                 error.message = f"curve {label!r}: {error.message}"
             raise error.located(control.source, control.line) from None

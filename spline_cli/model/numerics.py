@@ -107,11 +107,21 @@ def near_the_top(curve_type: str) -> str:
             " are computed there (or scale the data down)")
 
 
-def explained(error: DataError, curve_type: str | None) -> DataError:
+#: Points beyond this magnitude are near the top of double range: a difference or a sum of two
+#: of them, or twice one, may overflow (the largest double is about 1.8e308).
+NEAR_THE_TOP = float(np.finfo(float).max) / 4
+
+
+def explained(error: DataError, curve_type: str | None, points: object = None) -> DataError:
     """``error``, if it is the overflow error of a curve type other than
-    linear and polynomial, with the cause said instead (near_the_top):
-    convert, info, diff's inputs and the Python API give the same line."""
-    if curve_type is not None and curve_type not in COMPUTED_NEAR_THE_TOP and error.message.endswith(OVERFLOW):
+    linear and polynomial whose points (an (n, dims) array) come near the
+    top of double range, with that cause said instead (near_the_top), so
+    that convert, info and the Python API give the same line.  Points of
+    ordinary size whose curve overflows (a tension of -1000) keep the
+    plain overflow line: the curve itself leaves the range."""
+    if (curve_type is not None and curve_type not in COMPUTED_NEAR_THE_TOP and error.message.endswith(OVERFLOW)
+            and isinstance(points, np.ndarray) and points.size
+            and float(np.max(np.abs(points))) > NEAR_THE_TOP):
         error.message = error.message[: -len(OVERFLOW)] + near_the_top(curve_type)
     return error
 

@@ -121,7 +121,7 @@ def sample_curves(
             sampled.append(_sample_one(curve, index, context, curve_plan, spec, samples, options, warn))
         except DataError as error:
             batch.flush()
-            _name_curve(explained(error, curve_type), context)
+            _name_curve(explained(error, curve_type, curve.points), context)
             raise error.located(curve.source, curve.line) from None
     batch.flush()
     dims = {curve.dims for curve in sampled}
@@ -266,11 +266,6 @@ class _Batch:
         """Add a curve to the run if it fits; False if it is sampled alone."""
         if not (self.simple and can_sample_together(curve_plan)):
             return False
-        with np.errstate(over="ignore", invalid="ignore"):
-            # points near the top of double range take the single path, whose
-            # linear and polynomial pieces avoid overflowing differences
-            if not np.isfinite(np.diff(self.curves[index].points, axis=0)).all():
-                return False
         samples = kind[1]
         total = curve_plan.segment_count * samples + 1
         if total > CHUNK_SAMPLES:
@@ -286,7 +281,10 @@ class _Batch:
 
     def flush(self) -> None:
         """Check the run and fill in its SampledCurves; a run with a sample
-        that is not finite is sampled curve by curve, whose error names it."""
+        that is not finite is sampled curve by curve, whose error names it,
+        and whose single path samples a linear curve near the top of double
+        range (its overflowing steps as (1 - u) p_k + u p_k+1): checked once
+        for the run, not a difference of points per curve."""
         members, self.members, self.count = self.members, [], 0
         if not members:
             return
@@ -300,7 +298,7 @@ class _Batch:
                     self.sampled[slot] = _sample_one(curve, index, context, curve_plan, spec, samples,
                                                      self.options, lambda message: None)
                 except DataError as error:
-                    _name_curve(explained(error, spec.curve_type), context)
+                    _name_curve(explained(error, spec.curve_type, curve.points), context)
                     raise error.located(curve.source, curve.line) from None
             return
         samples = self.kind[1]
@@ -350,7 +348,7 @@ def _locate(curve: ControlCurve, context: str, factory, curve_type: str | None =
         try:
             yield from factory()
         except DataError as error:
-            _name_curve(explained(error, curve_type), context)
+            _name_curve(explained(error, curve_type, curve.points), context)
             raise error.located(curve.source, curve.line) from None
 
     return blocks

@@ -125,8 +125,10 @@ def sample_together(plans: list[Any], samples_per_segment: int) -> list[np.ndarr
     """The S*N+1 samples of each of many small curves of one kind (plans
     from the same curve type, options and N, all with or all without
     tangents), byte for byte what sample_blocks gives for each alone, or
-    None if any sample is not finite (then each is sampled alone, so that
-    the error names its curve).
+    None if any coefficient or sample is not finite (then each is sampled
+    alone, so that the error names its curve, and a linear step whose slope
+    overflows is evaluated from its own curve's ends: checked once for the
+    run, not per curve).
 
     Each plan pads its own points (its end policy); the padded rows of all
     of them are put end to end and the type's segment function runs once
@@ -151,6 +153,8 @@ def sample_together(plans: list[Any], samples_per_segment: int) -> list[np.ndarr
         coeffs, _ = first.segments(np.concatenate(rows), tangents)
         ends = np.repeat(counts.cumsum() - counts, counts)
         coeffs = coeffs[np.repeat(starts, counts) + (np.arange(counts.sum()) - ends)]  # each curve's own windows
+        if not np.isfinite(coeffs).all():  # a linear step near the top of double range: its curve alone knows its end
+            return None
         body = PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), coeffs[-1, 3]).sample_uniform(n)
         last = _end_points(first, plans, rows, counts)
     if not (np.isfinite(body).all() and np.isfinite(last).all()):
@@ -260,6 +264,8 @@ def sample_arrays(first: Any, points: np.ndarray, tangents: np.ndarray | None, s
         coeffs, _ = first.segments(rows, tangent_rows)
         done = np.cumsum(segments) - segments
         coeffs = coeffs[np.repeat(row_starts, segments) + (np.arange(int(segments.sum())) - np.repeat(done, segments))]
+        if not np.isfinite(coeffs).all():  # a linear step near the top of double range: its curve alone knows its end
+            return None
         body = PiecewiseCubic(coeffs, np.arange(coeffs.shape[0] + 1.0), coeffs[-1, 3]).sample_uniform(n)
         if first.closed:  # a loop ends exactly on its first sample
             last = body[done * n]
