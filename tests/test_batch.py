@@ -58,7 +58,7 @@ if os.environ.get("NO_PDEATHSIG"):  # only the portable watchdog is left
 if os.environ.get("WORKERS_CANNOT_START"):
     from spline_cli.pipeline import batch
 
-    batch._handle_signals = lambda: os._exit(7)
+    batch.handle_worker_signals = lambda: os._exit(7)
 from spline_cli.cli.app import main
 sys.argv[0] = "spline-cli"
 main()

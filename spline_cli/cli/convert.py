@@ -96,7 +96,8 @@ Options given on the command line win over a JSON curve's own options.
 @click.option("--out-dir", type=click.Path(file_okay=False),
               help="Write one output per input into this directory, named after the input.")
 @click.option("-j", "--jobs", type=BoundedInt(*JOBS_RANGE), default=0,
-              help="With --out-dir: convert this many files at a time (default 0: one per CPU core).")
+              help="Processes to use (default 0: one per CPU core): with --out-dir, files converted at a time;"
+                   " for one large output, processes formatting its text (1: this one alone).")
 @click.option("--precision", type=BoundedInt(0, 17),
               help="Round to this many digits after the decimal point (default: exact round trip).")
 @svg_options
@@ -134,6 +135,10 @@ def convert(ctx: click.Context, inputs, settings, input_format, columns, output_
         progress = reporter(wanted(show_progress, quiet, output_on_stdout=shown_on is not None, stdout=shown_on))
         warn = warner(quiet, progress)
         if targets is None:
+            if jobs != 1:
+                from spline_cli.pipeline.batch import available_cores
+
+                options.jobs = jobs or available_cores()
             _run_single(inputs, output, input_format, fmt, options, warn, progress)
         else:
             _run_batch(targets, out_dir, input_format, fmt, options, warn, jobs, progress, debug)

@@ -33,14 +33,18 @@ from typing import Any
 from spline_cli.common.errors import DataError, printable
 from spline_cli.pipeline.convert import ConvertOptions, convert
 from spline_cli.pipeline.progress import NO_PROGRESS, NoProgress
+from spline_cli.pipeline.workers import (
+    STOP_SECONDS,
+    STOPPING_SIGNALS,
+    die_with_parent,
+    exit_description,
+    handle_worker_signals,
+    signals_blocked,
+)
 from spline_cli.writers.atomic import open_descriptor
 
 #: A worker that dies before it begins any file is restarted; this many in a row stop the batch (a bug).
 MAX_FAILED_STARTS = 3
-#: How long stopped workers get to remove their temporary files before SIGKILL (the batch stops within a second).
-STOP_SECONDS = 0.8
-#: The signals that stop a worker (the batch sends SIGTERM; a terminal sends SIGINT and SIGHUP to the group).
-_STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGHUP", "SIGINT", "SIGTERM") if hasattr(signal, name))
 
 
 @dataclass(frozen=True)
@@ -191,7 +195,7 @@ class _Pool:
         # once its own handlers are in place: a signal during multiprocessing's
         # start-up would otherwise run the parent's handler there and print a
         # traceback on the caller's stderr.
-        with _signals_blocked():
+        with signals_blocked():
             process.start()
         child_end.close()
         self.workers.append(_Worker(process, parent_end))
@@ -261,7 +265,8 @@ class _Pool:
         if not worker.started:
             self.failed_starts += 1
             if self.failed_starts >= MAX_FAILED_STARTS:
-                raise RuntimeError(f"batch workers end before they begin a file ({_ending(worker.process.exitcode)})")
+                raise RuntimeError("batch workers end before they begin a file"
+                                   f" ({exit_description(worker.process.exitcode)})")
 
     def _relay(self) -> None:
         """Pass on the complete lines the workers wrote on their stderr."""
@@ -321,18 +326,9 @@ def _death(path: str, exitcode: int | None) -> FileFailure:
     name = printable(path)
     if exitcode == -getattr(signal, "SIGKILL", 9):
         return FileFailure(f"{name}: the process converting it was killed (SIGKILL; out of memory?)")
-    if exitcode is not None and exitcode > 128 and exitcode - 128 in _STOP_SIGNALS:
+    if exitcode is not None and exitcode > 128 and exitcode - 128 in STOPPING_SIGNALS:
         return FileFailure(f"{name}: the process converting it was stopped by {signal.Signals(exitcode - 128).name}")
-    return FileFailure(f"{name}: the process converting it {_ending(exitcode)}", internal=True)
-
-
-def _ending(exitcode: int | None) -> str:
-    if exitcode is not None and exitcode < 0:
-        try:
-            return f"died of {signal.Signals(-exitcode).name}"
-        except ValueError:
-            return f"died of signal {-exitcode}"
-    return f"ended with exit status {exitcode}"
+    return FileFailure(f"{name}: the process converting it {exit_description(exitcode)}", internal=True)
 
 
 @contextmanager
@@ -373,11 +369,11 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, er
     until it is sent None."""
     for end in (*inherited, watch_writer, error_reader):
         end.close()
-    _handle_signals()
+    handle_worker_signals()
     if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOPPING_SIGNALS)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPPING_SIGNALS)
     _streams_apart(error_writer)
-    _die_with_parent(parent, watch_reader, death_signal)
+    die_with_parent(parent, watch_reader, death_signal)
     while True:
         try:
             job = connection.recv()
@@ -391,40 +387,6 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, er
         connection.send(("done", index, failure, messages))
 
 
-#: The signals that stop a batch or a worker.
-_STOPPING_SIGNALS = {getattr(signal, name) for name in ("SIGTERM", "SIGINT", "SIGHUP") if hasattr(signal, name)}
-
-
-@contextmanager
-def _signals_blocked() -> Iterator[None]:
-    """The stopping signals held back in this thread while the block runs
-    (what a process forked meanwhile inherits); they arrive after it."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, _STOPPING_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
-def _handle_signals() -> None:
-    """SIGTERM, which the batch sends to stop a worker, removes its temporary
-    output and ends it at once (it does not finish its file); SIGINT and
-    SIGHUP, which a terminal sends to the whole process group, are left to
-    the batch."""
-    from spline_cli.writers.atomic import remove_temporaries
-
-    def stop(signum: int, frame: Any) -> None:
-        remove_temporaries()
-        os._exit(128 + signum)
-
-    for name, handler in (("SIGTERM", stop), ("SIGINT", signal.SIG_IGN), ("SIGHUP", signal.SIG_IGN)):
-        if hasattr(signal, name):
-            signal.signal(getattr(signal, name), handler)
-
-
 def _streams_apart(error_writer: Any) -> None:
     """Standard input and output on /dev/null, standard error the pipe to
     the parent: a worker never keeps the caller's streams open (a reader
@@ -436,39 +398,3 @@ def _streams_apart(error_writer: Any) -> None:
     finally:
         os.close(null)
         error_writer.close()
-
-
-def _die_with_parent(parent: int, watch_reader: Any, death_signal: bool) -> None:
-    """SIGTERM this worker when the parent ends: from Linux itself
-    (PR_SET_PDEATHSIG), and anywhere from a thread that waits for the EOF of
-    the watchdog pipe, whose write end only the parent holds."""
-    if death_signal and sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
-        except (OSError, AttributeError):
-            pass
-    threading.Thread(target=_watch, args=(watch_reader,), daemon=True, name="spline-cli watchdog").start()
-    if os.getppid() != parent:  # it died before the watch began
-        os.kill(os.getpid(), signal.SIGTERM)
-
-
-def _watch(watch_reader: Any) -> None:
-    # The stopping signals stay with the main thread, whose handler removes
-    # the temporary file (writers.atomic holds them back while it records one).
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_BLOCK, set(_STOP_SIGNALS))
-    try:
-        watch_reader.recv_bytes()  # nothing is ever sent: this returns at EOF
-    except (EOFError, OSError):
-        pass
-    os.kill(os.getpid(), signal.SIGTERM)
-    import time
-
-    time.sleep(1.0)  # the main thread could not act on it (stuck in a long call): end from here
-    from spline_cli.writers.atomic import remove_temporaries
-
-    remove_temporaries()
-    os._exit(128 + signal.SIGTERM)

@@ -34,6 +34,7 @@ from spline_cli.sampling.uniform import (
     SampledTogether,
     can_sample_together,
     check_sample_count,
+    indexed_blocks,
     sample_blocks,
 )
 from spline_cli.writers.csv import write_csv
@@ -71,6 +72,8 @@ class ConvertOptions:
     fields: tuple[str, ...] | None = None
     #: --columns, --tangent-columns, --id-column: the input columns read (spline_cli.common.columns).
     columns: ColumnChoice = field(default_factory=ColumnChoice)
+    #: -j/--jobs of one output: the processes that format a large curve's text (pipeline.parallel); 1: this one.
+    jobs: int = 1
 
 
 def resolve(curve: ControlCurve, options: ConvertOptions) -> tuple[CurveSpec, int]:
@@ -152,14 +155,20 @@ def _sample_one(curve: ControlCurve, index: int, context: str, curve_plan, spec:
     if short:
         sampled_now = np.concatenate(list(blocks()))
         blocks, total = _already_sampled(sampled_now), sampled_now.shape[0]
-    return _sampled_curve(curve, index, blocks, curve_plan, total, samples)
+        return _sampled_curve(curve, index, blocks, curve_plan, total, samples)
+    indexed = None
+    if options.fields is None and options.spacing is None and options.tolerance is None:
+        # a long curve of the S*N+1 rule: its blocks can be made in any order, by any process (pipeline.parallel)
+        count, block = indexed_blocks(curve_plan, samples, options.chunk_segments)
+        indexed = count, _locate_one(curve, context, block)
+    return _sampled_curve(curve, index, blocks, curve_plan, total, samples, indexed)
 
 
 def _sampled_curve(curve: ControlCurve, index: int, blocks, curve_plan, total: int | None,
-                   samples: int | None) -> SampledCurve:
+                   samples: int | None, indexed=None) -> SampledCurve:
     label = curve.curve_id if curve.curve_id is not None else index
     return SampledCurve(label, blocks, curve.points, curve.dims, curve_plan.closed, total, plan=curve_plan,
-                        samples_per_segment=samples, y_down=curve.input_format in Y_DOWN_FORMATS)
+                        samples_per_segment=samples, y_down=curve.input_format in Y_DOWN_FORMATS, indexed=indexed)
 
 
 class _Batch:
@@ -256,6 +265,20 @@ def _already_sampled(points: np.ndarray):
     return lambda: iter((points,))
 
 
+def _locate_one(curve: ControlCurve, context: str, block: Callable[[int], np.ndarray]) -> Callable[[int], np.ndarray]:
+    """The block maker ``block`` with errors that name the curve, as _locate's."""
+
+    def made(index: int) -> np.ndarray:
+        try:
+            return block(index)
+        except DataError as error:
+            if not error.message.startswith(context):
+                error.message = context + error.message
+            raise error.located(curve.source, curve.line) from None
+
+    return made
+
+
 def _locate(curve: ControlCurve, context: str, factory):
     """The block factory ``factory`` with errors that name the curve (once)."""
 
@@ -271,7 +294,12 @@ def _locate(curve: ControlCurve, context: str, factory):
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
-    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with the options' precision."""
+    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with
+    the options' precision; a large curve's text is formatted by
+    ``options.jobs`` processes (pipeline.parallel), byte for byte the same."""
+    from spline_cli.pipeline.parallel import parallel_texts
+
+    texts = parallel_texts(options.jobs)
     if fmt in DRAWING_FORMATS:
         if options.fields is not None:
             raise ValueError("--fields applies to CSV and JSON output")
@@ -283,11 +311,11 @@ def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, optio
 
             write_png(stream, sampled, svg_options)
         else:
-            write_svg(stream, sampled, svg_options)
+            write_svg(stream, sampled, svg_options, texts)
     elif fmt == "csv":
-        write_csv(stream, sampled, options.precision, options.fields)
+        write_csv(stream, sampled, options.precision, options.fields, texts)
     elif fmt == "json":
-        write_json(stream, sampled, options.precision, options.fields)
+        write_json(stream, sampled, options.precision, options.fields, texts)
     else:
         raise ValueError(f"unknown output format {shortened(fmt)}")
 
@@ -330,8 +358,11 @@ def convert(
              " y up (say --y-down to draw the SVG as it was drawn)")
     if progress.active:
         total = sum(curve.count or 0 for curve in sampled)
+        if fmt in DRAWING_FORMATS:  # writers.svg bounds samples of the S*N+1 rule, then makes them again
+            total += sum(curve.count or 0 for curve in sampled if curve.samples_per_segment is not None)
         progress.phase(f"writing {fmt}", total, "points")
-        sampled = [replace(curve, chunks=progress.counting(curve.chunks)) for curve in sampled]
+        # the blocks pass here to be counted: worker processes do not make them (indexed)
+        sampled = [replace(curve, chunks=progress.counting(curve.chunks), indexed=None) for curve in sampled]
     with atomic_output(output) as stream:  # the collector runs: svgwrite's document is made of cycles
         write_sampled(stream, sampled, fmt, options)
 

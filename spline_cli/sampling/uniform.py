@@ -11,7 +11,7 @@ so the output is byte-identical for any chunking.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -94,19 +94,34 @@ def sample_blocks(plan: Any, samples_per_segment: int, chunk_segments: int = CHU
     most ``chunk_segments`` segments at a time (the last block: the end
     point).  Every segment depends only on its own window of points, so the
     blocks are byte-identical to sampling the whole curve at once."""
-    total = plan.segment_count
-    for first, stop, start, end in sample_ranges(total, samples_per_segment, chunk_segments, chunk_samples):
-        with np.errstate(all="ignore"):
-            if start == 0 and end == samples_per_segment:
-                block = plan.sample_chunk(first, stop, samples_per_segment)
-            else:
-                block = piece_samples(plan.piece(first, stop), start, end, samples_per_segment)
-        check_finite(block)
-        yield block
-    with np.errstate(all="ignore"):  # an overflow is reported by check_finite, never as a warning
-        last = np.asarray(plan.end_point(), dtype=float)[None, :]
-    check_finite(last)
-    yield last
+    count, block = indexed_blocks(plan, samples_per_segment, chunk_segments, chunk_samples)
+    for index in range(count):
+        yield block(index)
+
+
+def indexed_blocks(plan: Any, samples_per_segment: int, chunk_segments: int = CHUNK_SEGMENTS,
+                   chunk_samples: int = CHUNK_SAMPLES) -> tuple[int, Callable[[int], np.ndarray]]:
+    """The blocks of ``sample_blocks`` in any order: (their count, the
+    function that makes block k), each checked as finite.  Block k is the
+    same arithmetic wherever it is made, so processes can make them apart
+    (pipeline.parallel) and the bytes do not change."""
+    ranges = list(sample_ranges(plan.segment_count, samples_per_segment, chunk_segments, chunk_samples))
+
+    def block(index: int) -> np.ndarray:
+        if index == len(ranges):
+            with np.errstate(all="ignore"):  # an overflow is reported by check_finite, never as a warning
+                made = np.asarray(plan.end_point(), dtype=float)[None, :]
+        else:
+            first, stop, start, end = ranges[index]
+            with np.errstate(all="ignore"):
+                if start == 0 and end == samples_per_segment:
+                    made = plan.sample_chunk(first, stop, samples_per_segment)
+                else:
+                    made = piece_samples(plan.piece(first, stop), start, end, samples_per_segment)
+        check_finite(made)
+        return made
+
+    return len(ranges) + 1, block
 
 
 # ---------------------------------------------------------------- many small curves at once

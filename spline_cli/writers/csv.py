@@ -8,6 +8,7 @@ first when chosen).
 
 from __future__ import annotations
 
+from functools import partial
 from typing import BinaryIO
 
 import numpy as np
@@ -15,13 +16,14 @@ import numpy as np
 from spline_cli.common.fields import INTEGER_FIELDS, value_fields
 from spline_cli.common.names import coordinate_names
 from spline_cli.writers.numbers import format_rows
-from spline_cli.writers.sampled import SampledCurve, csv_field, in_row_blocks
+from spline_cli.writers.sampled import SampledCurve, TextMap, csv_field, in_row_blocks, serial_texts
 
 
 def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | None = None,
-              fields: tuple[str, ...] | None = None) -> None:
+              fields: tuple[str, ...] | None = None, texts: TextMap = serial_texts) -> None:
     """The curves' samples as CSV: their coordinates (fields None), or the
-    value fields --fields chose, in that order."""
+    value fields --fields chose, in that order; ``texts`` formats the blocks
+    (writers.sampled.TextMap: here, or on every core)."""
     if fields is None:
         labelled = len(curves) > 1
         columns = tuple(coordinate_names(curves[0].dims))
@@ -33,8 +35,9 @@ def write_csv(stream: BinaryIO, curves: list[SampledCurve], precision: int | Non
     prefixes = [(csv_field(curve.label) + ",").encode() if labelled else b"" for curve in curves]
     stream.write((",".join(header) + "\n").encode())
     for curve, prefix in zip(curves, prefixes, strict=True):
-        for block in in_row_blocks(curve.chunks()):
-            stream.write(format_columns(block, columns, precision, prefix))
+        format_block = partial(format_columns, columns=columns, precision=precision, prefix=prefix)
+        for text in texts(format_block, in_row_blocks(curve.chunks()), curve.count, curve.indexed):
+            stream.write(text)
 
 
 def format_columns(values: np.ndarray, columns: tuple[str, ...], precision: int | None,

@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import tempfile
 from collections.abc import Callable, Iterable
+from functools import partial
 from typing import BinaryIO
 
 import numpy as np
 
 from spline_cli.common.fields import INTEGER_FIELDS, coordinate_index, value_fields
 from spline_cli.writers.numbers import format_rows
-from spline_cli.writers.sampled import SampledCurve, in_row_blocks, json_scalar
+from spline_cli.writers.sampled import SampledCurve, TextMap, in_row_blocks, json_scalar, serial_texts
 
 #: One key of a curve's object: its name and the text of a block of samples
 #: for it, every value followed by ",\n".
@@ -27,14 +28,15 @@ Key = tuple[bytes, Callable[[np.ndarray], bytes]]
 
 
 def write_json(stream: BinaryIO, curves: list[SampledCurve], precision: int | None = None,
-               fields: tuple[str, ...] | None = None) -> None:
+               fields: tuple[str, ...] | None = None, texts: TextMap = serial_texts) -> None:
     """The curves' samples as JSON: their coordinates as "points" (fields
-    None), or the value fields --fields chose."""
+    None), or the value fields --fields chose; ``texts`` formats the blocks
+    (writers.sampled.TextMap: here, or on every core)."""
     keys = _keys(fields, precision)
     stream.write(b'{"curves":[\n')
     for index, curve in enumerate(curves):
         stream.write(b'{"id":' + json_scalar(curve.label))
-        _write_keys(stream, in_row_blocks(curve.chunks()), keys)
+        _write_keys(stream, in_row_blocks(curve.chunks()), keys, texts, curve.count, curve.indexed)
         stream.write(b"}" + (b",\n" if index < len(curves) - 1 else b"\n"))
     stream.write(b"]}\n")
 
@@ -69,8 +71,10 @@ def _numbers(position: int, precision: int | None) -> Callable[[np.ndarray], byt
     return lambda block: format_rows(block[:, position : position + 1], precision, row_end=b",\n")
 
 
-def _write_keys(stream: BinaryIO, blocks: Iterable[np.ndarray], keys: list[Key]) -> None:
-    """``,"key":[\\n...\\n]`` for every key, from one pass over the blocks.
+def _write_keys(stream: BinaryIO, blocks: Iterable[np.ndarray], keys: list[Key], texts: TextMap = serial_texts,
+                rows: int | None = None, indexed: tuple[int, Callable[[int], np.ndarray]] | None = None) -> None:
+    """``,"key":[\\n...\\n]`` for every key, from one pass over the blocks
+    (``texts`` formats each block's texts of all the keys at once).
 
     The first key's text goes straight to the stream, one block behind, so
     that the last value's comma can go (an empty block gives no text and
@@ -80,18 +84,18 @@ def _write_keys(stream: BinaryIO, blocks: Iterable[np.ndarray], keys: list[Key])
         for _ in blocks:
             pass
         return
-    (name, format_first), rest = keys[0], keys[1:]
+    name, rest = keys[0][0], keys[1:]
     spools = [tempfile.SpooledTemporaryFile(max_size=1 << 22) for _ in rest]
     try:
         stream.write(b',"' + name + b'":[\n')
         pending = b""
-        for block in blocks:
-            text = format_first(block)
+        formatters = [format_block for _, format_block in keys]
+        for text, *others in texts(partial(_all_keys, formatters), blocks, rows, indexed):
             if text:
                 stream.write(pending)
                 pending = text
-            for (_, format_block), spool in zip(rest, spools, strict=True):
-                spool.write(format_block(block))
+            for other, spool in zip(others, spools, strict=True):
+                spool.write(other)
         stream.write(pending[:-2] + b"\n]")  # without the last ",\n"
         for (name, _), spool in zip(rest, spools, strict=True):
             stream.write(b',"' + name + b'":[\n')
@@ -100,6 +104,11 @@ def _write_keys(stream: BinaryIO, blocks: Iterable[np.ndarray], keys: list[Key])
     finally:
         for spool in spools:
             spool.close()
+
+
+def _all_keys(formatters: list[Callable[[np.ndarray], bytes]], block: np.ndarray) -> tuple[bytes, ...]:
+    """The texts of one block for every key, in order."""
+    return tuple(format_block(block) for format_block in formatters)
 
 
 def _copy(spool: BinaryIO, stream: BinaryIO, size: int) -> None:

@@ -82,20 +82,22 @@ def format_rows(
     if values.shape[0] == 0:
         return b""
     values = prepare(values, precision)
-    if separator == b"," and row_end == b"\n" and not prefix:
-        # The common case without any search and replace: the numbers as one
-        # flat list "a,b,c,d", then every dims-th comma becomes a newline.
+    if separator == b",":
+        # The numbers as one flat list "a,b,c,d", then every dims-th comma
+        # becomes a newline, without any search and replace; other row ends
+        # and prefixes (JSON's "[a,b],", a curve label) replace that newline,
+        # a one-byte pattern, which is twice as fast as editing orjson's
+        # nested-list text ("[[a,b],[c,d]]").
         text = bytearray(orjson.dumps(values.reshape(-1), option=_NUMPY))
         text[0:1] = b""
         text[-1:] = b","
         codes = np.frombuffer(text, dtype=np.uint8)
         commas = np.flatnonzero(codes == 44)
         codes[commas[values.shape[1] - 1 :: values.shape[1]]] = 10
-        return bytes(text)
+        if row_end == b"\n" and not prefix:
+            return bytes(text)
+        return prefix + text[:-1].replace(b"\n", row_end + prefix) + row_end
     body = orjson.dumps(values, option=_NUMPY)[2:-2]  # drop the outer "[[" and "]]"
-    if separator != b",":
-        body = body.replace(b",", separator)
-        body = body.replace(b"]" + separator + b"[", row_end + prefix)
-    else:
-        body = body.replace(b"],[", row_end + prefix)
+    body = body.replace(b",", separator)
+    body = body.replace(b"]" + separator + b"[", row_end + prefix)
     return prefix + body + row_end

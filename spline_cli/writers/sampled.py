@@ -39,6 +39,9 @@ class SampledCurve:
     S*N+1 rule, where the samples follow it (the curvature comb's density);
     y_down: the coordinates are screen coordinates, y pointing down (read
     from an SVG drawing), which a drawing follows unless told (drawing_y_up).
+    indexed: None, or the blocks of chunks() in any order: (their count,
+    the function that makes block k; sampling.uniform.indexed_blocks), for
+    worker processes that make and format blocks apart (pipeline.parallel).
     """
 
     label: Any
@@ -50,6 +53,7 @@ class SampledCurve:
     plan: Any = None
     samples_per_segment: int | None = None
     y_down: bool = False
+    indexed: tuple[int, Callable[[int], np.ndarray]] | None = None
 
     @property
     def points(self) -> np.ndarray:
@@ -90,6 +94,25 @@ def in_row_blocks(blocks: Iterable[np.ndarray], rows: int = WRITE_ROWS) -> Itera
             continue
         for first in range(0, block.shape[0], rows):
             yield block[first : first + rows]
+
+
+#: How a writer turns blocks of samples into text: ``texts(format_block,
+#: blocks, rows, indexed)`` yields ``format_block(block)`` for every block,
+#: in order (serial_texts; or formatted in worker processes,
+#: pipeline.parallel).  rows: how many samples the blocks hold, where known
+#: (a hint: a pool of workers pays only for large outputs); indexed: None,
+#: or the same blocks as SampledCurve.indexed, which workers can make
+#: themselves.  format_block gives bytes, or a tuple of bytes (one text per
+#: key of a JSON curve).
+TextMap = Callable[..., Iterator[Any]]
+
+
+def serial_texts(format_block: Callable[[np.ndarray], Any], blocks: Iterable[np.ndarray],
+                 rows: int | None = None, indexed: tuple[int, Callable[[int], np.ndarray]] | None = None,
+                 ) -> Iterator[Any]:
+    """The TextMap of one core: each block formatted here, in turn."""
+    for block in blocks:
+        yield format_block(block)
 
 
 def drawing_y_up(curves: Iterable[SampledCurve], y_up: bool | None) -> bool:

@@ -33,7 +33,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULTS, PIXELS_RANGE
 from spline_cli.writers import overlays
 from spline_cli.writers.numbers import format_number, format_rows, prepare
-from spline_cli.writers.sampled import SampledCurve, SvgOptions, drawing_y_up, in_row_blocks
+from spline_cli.writers.sampled import SampledCurve, SvgOptions, TextMap, drawing_y_up, in_row_blocks, serial_texts
 
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
@@ -41,7 +41,8 @@ PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8
 NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
 
-def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions | None = None) -> None:
+def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions | None = None,
+              texts: TextMap = serial_texts) -> None:
     """A standalone SVG 1.1 document, one <polyline> per curve carrying the
     curve's own coordinates (or with style "path" a <path> of its exact
     Bézier segments); the view is fitted only through viewBox (and y up
@@ -59,10 +60,10 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     y_up = drawing_y_up(curves, options.y_up)
     if options.aspect == "fill":
         view = _fit_fill(_measured_bounds(curves, options), options)
-        text = _PointText(options.precision, view.place)
+        text = _PointText(options.precision, view.place, texts=texts)
         points = _format_points(text, curves, options)
     else:
-        text = _PointText(options.precision)
+        text = _PointText(options.precision, texts=texts)
         points = _format_points(text, curves, options)
         view = _fit_view(text.bounds(), options, y_up)
     drawing, root = _skeleton(view, options, y_up)
@@ -85,10 +86,14 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
 
 
 class _PointText:
-    """The point lists of an SVG, formatted once ("x,y" a line) into a spool
-    (memory while small, then a temporary file) while their bounds are taken
-    from the same numbers; the document is written around them afterwards,
-    since its viewBox comes first.
+    """The point lists of an SVG, each formatted ("x,y" a line) while the
+    document is written, after the bounds of all of them were taken from the
+    same numbers (the viewBox comes first).  A list whose samples can be
+    made again cheaply (``again``: samples of the S*N+1 rule, or held) is
+    bounded now and formatted straight into the document later, by ``texts``
+    (writers.sampled.TextMap: here, or on every core); any other (the
+    searches of --spacing and --tolerance) is formatted once into a spool
+    (memory while small, then a temporary file) and copied from there.
 
     place: None (the numbers are the data's), or the map of (rows, 2) data
     coordinates to pixels of --aspect fill (_View.place); writing: False
@@ -96,25 +101,40 @@ class _PointText:
     """
 
     def __init__(self, precision: int | None, place: Callable[[np.ndarray], np.ndarray] | None = None,
-                 writing: bool = True) -> None:
+                 writing: bool = True, texts: TextMap = serial_texts) -> None:
         import tempfile
 
         self.precision = precision
         self.place = place
         self.writing = writing
+        self.texts = texts
         self.spool = tempfile.SpooledTemporaryFile(max_size=1 << 23)
-        self.spans: list[tuple[int, int]] = []
+        #: per point list: (start, end) in the spool, or (a factory of its blocks, their rows or None)
+        self.spans: list[tuple[int, int] | tuple[Callable[[], Iterable[np.ndarray]], int | None]] = []
         self.lows: list[np.ndarray] = []
         self.highs: list[np.ndarray] = []
+        self.indexed: dict[int, tuple[int, Callable[[int], np.ndarray]] | None] = {}
 
-    def add(self, blocks: Iterable[np.ndarray], bounded: bool = True) -> int:
-        """Format one point list; returns its index."""
+    def add(self, blocks: Iterable[np.ndarray], bounded: bool = True,
+            again: Callable[[], Iterable[np.ndarray]] | None = None, rows: int | None = None,
+            indexed: tuple[int, Callable[[int], np.ndarray]] | None = None) -> int:
+        """Take one point list's bounds (unless not ``bounded``) and format
+        it, into the spool or, given ``again`` (a factory of the same blocks
+        afresh, with ``rows`` samples where known and ``indexed`` as
+        SampledCurve.indexed), when it is copied; returns its index."""
+        if again is not None and self.writing:
+            if bounded and self.place is None:
+                for block in in_row_blocks(blocks):
+                    self._bound(prepare(block[:, :2], self.precision))
+            self.spans.append((again, rows))
+            self.indexed[len(self.spans) - 1] = indexed
+            return len(self.spans) - 1
         start = self.spool.tell()
         if not (self.writing or bounded):
             blocks = ()
         for block in in_row_blocks(blocks):
             if self.place is not None:  # pixels of --aspect fill (the view is known)
-                self.spool.write(format_rows(prepare(self.place(block[:, :2]), self.precision), None, row_end=b"\n"))
+                self.spool.write(self._format(block))
                 continue
             xy = prepare(block[:, :2], self.precision)
             if bounded:
@@ -124,6 +144,11 @@ class _PointText:
         end = self.spool.tell()
         self.spans.append((start, max(start, end - 1)))  # without the last newline
         return len(self.spans) - 1
+
+    def _format(self, block: np.ndarray) -> bytes:
+        """A block's x, y as the document holds them, "x,y" a line."""
+        xy = block[:, :2] if self.place is None else self.place(block[:, :2])
+        return format_rows(prepare(xy, self.precision), None, row_end=b"\n")
 
     def _bound(self, xy: np.ndarray) -> None:
         if xy.shape[0]:
@@ -148,6 +173,14 @@ class _PointText:
     def copy(self, index: int, stream: BinaryIO) -> None:
         """Point list ``index`` onto the stream."""
         start, end = self.spans[index]
+        if callable(start):  # formatted now, without the last newline
+            pending = b""
+            for text in self.texts(self._format, in_row_blocks(start()), end, self.indexed[index]):
+                if text:
+                    stream.write(pending)
+                    pending = text
+            stream.write(pending[:-1])
+            return
         if self._copy_in_kernel(start, end, stream):
             return
         self.spool.seek(start)
@@ -206,7 +239,9 @@ def _format_points(text: _PointText, curves: list[SampledCurve], options: SvgOpt
             start = text.add(iter((overlays.bezier_start(curve.plan),)), bounded=False)
             points.curves.append((start, text.add(overlays.bezier_blocks(curve.plan), bounded=False)))
         else:  # the polynomial type is no piecewise cubic: its samples, as a polyline
-            points.curves.append(text.add(curve.chunks()))
+            # samples of the S*N+1 rule are cheap to make again: formatted straight into the document
+            again = curve.chunks if curve.samples_per_segment is not None else None
+            points.curves.append(text.add(curve.chunks(), again=again, rows=curve.count, indexed=curve.indexed))
     if options.show:  # the control points are drawn, so the view must hold them
         points.controls = [text.add(_rows_of(curve.control)) for curve in curves]
     if "tangents" in options.show:  # and the arrow tips

@@ -1,0 +1,278 @@
+"""One large output formatted on every core (``convert -j N``, default: the
+cores there are).
+
+Turning doubles into text is most of a large conversion, and the steps that
+do it (orjson.dumps, bytes.replace) hold the GIL throughout: threads would
+take turns (bench/gil.py measures it).  So the blocks of samples are
+formatted in forked worker processes, and the parent writes their texts in
+order, exactly the bytes one core writes:
+
+    parent                                           worker w (of jobs)
+    block k into an input slot of worker k % jobs  ---->  format_block(block),
+    ("block", slot, shape)                                its text into the
+                                                   <----  output slot: ("text", slot, lengths)
+    the texts of block k, k+1, ... in order onto the stream (atomically, as ever)
+
+The slots are anonymous shared memory (mmap), mapped before the fork: a
+block and its text cross with one copy each, no pickling.  Each worker has
+SLOTS slots, so it formats one block while the parent fills the next.  The
+samples are evaluated in the parent (about a fifth of the work); a worker
+only formats.
+
+Workers are forked once per curve that is large enough to pay for them
+(PARALLEL_SAMPLES), with the formatter of that curve (the fork carries it:
+nothing is pickled), and end with it.  They die with the parent as batch
+workers do (pipeline.batch: PR_SET_PDEATHSIG, a watchdog pipe, the stopping
+signals blocked across the fork); a signal or an error in the parent stops
+them at once.  A worker that fails sends its error (a DataError, a
+MemoryError, anything else as an internal error); a worker that dies is
+an error of the conversion; either way the output is not written.
+"""
+
+from __future__ import annotations
+
+import mmap
+import os
+import signal
+import threading
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+import numpy as np
+
+from spline_cli.common.errors import DataError
+from spline_cli.pipeline.workers import (
+    STOP_SECONDS,
+    STOPPING_SIGNALS,
+    die_with_parent,
+    exit_description,
+    handle_worker_signals,
+    signals_blocked,
+)
+from spline_cli.writers.sampled import WRITE_ROWS, TextMap, serial_texts
+
+#: SampledCurve.indexed: (the count of blocks, the function that makes block k).
+Indexed = tuple[int, Callable[[int], np.ndarray]]
+
+#: A curve of fewer samples is formatted here: forking the workers and
+#: passing the blocks costs about what formatting this many samples in
+#: parallel saves (measured: tests/test_parallel.py, README "Performance").
+PARALLEL_SAMPLES = 1 << 18
+#: Slots per worker: one block formatted while the next is filled.
+SLOTS = 2
+#: An input slot holds a block of WRITE_ROWS rows of up to 16 float columns
+#: (--fields has at most 13); an output slot its text.  Address space only:
+#: pages are used as they are touched.  A larger block or text crosses the
+#: connection instead.
+INPUT_SLOT_BYTES = WRITE_ROWS * 16 * 8
+OUTPUT_SLOT_BYTES = 1 << 25
+
+
+def parallel_texts(jobs: int, threshold: int = PARALLEL_SAMPLES) -> TextMap:
+    """The TextMap (writers.sampled) that formats the blocks of every curve
+    of at least ``threshold`` samples in ``jobs`` worker processes; smaller
+    curves, and every curve when jobs is 1, are formatted here."""
+    if jobs <= 1:
+        return serial_texts
+
+    def texts(format_block: Callable[[np.ndarray], Any], blocks: Iterable[np.ndarray],
+              rows: int | None = None, indexed: Indexed | None = None) -> Iterator[Any]:
+        if rows is None or rows < threshold:
+            yield from serial_texts(format_block, blocks)
+            return
+        try:
+            pool = _Pool(jobs, format_block, indexed)
+        except OSError:  # no process to be had (EAGAIN, ENOMEM): one core does it
+            yield from serial_texts(format_block, blocks)
+            return
+        try:
+            yield from pool.texts(blocks if indexed is None else range(indexed[0]))
+        finally:
+            pool.stop()
+
+    return texts
+
+
+class _Worker:
+    """A worker process, the parent's end of its connection, and its slots."""
+
+    def __init__(self, process: Any, connection: Any, inputs: list[mmap.mmap], outputs: list[mmap.mmap]) -> None:
+        self.process, self.connection, self.inputs, self.outputs = process, connection, inputs, outputs
+
+
+class _Pool:
+    """``jobs`` forked workers that format blocks with ``format_block``: the
+    blocks they are sent or, given ``indexed`` (SampledCurve.indexed), the
+    blocks they make themselves from the indices they are sent."""
+
+    def __init__(self, jobs: int, format_block: Callable[[np.ndarray], Any], indexed: Indexed | None = None) -> None:
+        import multiprocessing
+
+        context = multiprocessing.get_context("fork")
+        # the parent alone holds the watchdog's write end: its EOF tells the workers that it has gone
+        self.watch_reader, self.watch_writer = context.Pipe(duplex=False)
+        death_signal = threading.current_thread() is threading.main_thread()
+        self.workers: list[_Worker] = []
+        try:
+            for _ in range(jobs):
+                inputs = [mmap.mmap(-1, INPUT_SLOT_BYTES) for _ in range(SLOTS)]
+                outputs = [mmap.mmap(-1, OUTPUT_SLOT_BYTES) for _ in range(SLOTS)]
+                parent_end, child_end = context.Pipe()
+                inherited = [worker.connection for worker in self.workers]
+                process = context.Process(
+                    target=_work, daemon=True, name="spline-cli formatter",
+                    args=(os.getpid(), child_end, self.watch_reader, self.watch_writer, inherited, inputs, outputs,
+                          format_block, None if indexed is None else indexed[1], death_signal))
+                with signals_blocked():  # the child unblocks them once its own handlers are set
+                    process.start()
+                child_end.close()
+                self.workers.append(_Worker(process, parent_end, inputs, outputs))
+        except BaseException:
+            self.stop()
+            raise
+
+    def texts(self, blocks: Iterable[np.ndarray | int]) -> Iterator[Any]:
+        """format_block of every block (or block index), in order: block k goes to worker
+        k % jobs, slot (k // jobs) % SLOTS; at most jobs * SLOTS blocks are
+        out at a time, and the oldest is always the next one yielded."""
+        jobs = len(self.workers)
+        pending: deque[tuple[_Worker, int]] = deque()
+        for index, block in enumerate(blocks):
+            if len(pending) == jobs * SLOTS:
+                yield self._result(*pending.popleft())
+            worker = self.workers[index % jobs]
+            slot = (index // jobs) % SLOTS
+            self._send(worker, slot, block)
+            pending.append((worker, slot))
+        while pending:
+            yield self._result(*pending.popleft())
+
+    def _send(self, worker: _Worker, slot: int, block: np.ndarray | int) -> None:
+        if isinstance(block, int):  # the worker makes it
+            message: tuple = ("make", slot, block, None)
+        elif (block := np.asarray(block)).dtype == np.float64 and block.nbytes <= INPUT_SLOT_BYTES:
+            np.frombuffer(worker.inputs[slot], dtype=np.float64, count=block.size).reshape(block.shape)[...] = block
+            message = ("block", slot, block.shape, None)
+        else:  # a larger block, or another kind of array: through the connection
+            message = ("block", slot, block.shape, block)
+        try:
+            worker.connection.send(message)
+        except OSError:  # it has died: _result tells how
+            pass
+
+    def _result(self, worker: _Worker, slot: int) -> Any:
+        try:
+            message = worker.connection.recv()
+        except (EOFError, OSError):
+            raise self._death(worker) from None
+        kind = message[0]
+        if kind == "text":
+            _, slot, lengths, several = message
+            texts, at = [], 0
+            for length in lengths:
+                texts.append(worker.outputs[slot][at : at + length])
+                at += length
+            return tuple(texts) if several else texts[0]
+        if kind == "large":
+            return message[2]
+        if kind == "data":
+            raise DataError(*message[1])
+        if kind == "memory":
+            raise MemoryError
+        raise RuntimeError(f"a formatting worker failed: {message[1]}")
+
+    def _death(self, worker: _Worker) -> BaseException:
+        """The error of a worker that has ended before sending its text."""
+        worker.process.join(timeout=STOP_SECONDS)
+        code = worker.process.exitcode
+        if code is not None and code < 0 and -code == getattr(signal, "SIGKILL", 9):
+            return DataError("a process formatting the output was killed (SIGKILL; out of memory?): nothing was"
+                             " written; try --jobs 1")
+        if code is not None and code > 128 and code - 128 in STOPPING_SIGNALS:
+            return DataError(f"a process formatting the output was stopped by {signal.Signals(code - 128).name}:"
+                             " nothing was written")
+        return RuntimeError(f"a process formatting the output {exit_description(code)}")
+
+    def stop(self) -> None:
+        """End the workers: an idle one at the end of its connection, a busy
+        one (the parent stops early) by SIGTERM, SIGKILL after STOP_SECONDS."""
+        import time
+
+        for worker in self.workers:
+            worker.connection.close()  # an idle worker sees EOF and ends
+        for worker in self.workers:
+            worker.process.join(timeout=0.05)
+            if worker.process.exitcode is None:
+                worker.process.terminate()
+        deadline = time.monotonic() + STOP_SECONDS
+        for worker in self.workers:
+            worker.process.join(timeout=max(0.0, deadline - time.monotonic()))
+            if worker.process.exitcode is None:
+                worker.process.kill()
+                worker.process.join(timeout=1)
+        for worker in self.workers:
+            for area in (*worker.inputs, *worker.outputs):
+                area.close()
+        self.workers = []
+        for end in (self.watch_reader, self.watch_writer):
+            end.close()
+
+
+# ---------------------------------------------------------------- in the worker
+
+
+def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, inherited: list[Any],
+          inputs: list[mmap.mmap], outputs: list[mmap.mmap], format_block: Callable[[np.ndarray], Any],
+          make: Callable[[int], np.ndarray] | None, death_signal: bool) -> None:
+    """A worker's life: stop on SIGTERM, die with the parent, leave the
+    caller's standard input and output alone, then format the blocks it is
+    sent until its connection ends."""
+    for end in (*inherited, watch_writer):
+        end.close()
+    handle_worker_signals(own_outputs=False)  # the temporary output is the parent's
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPPING_SIGNALS)
+    null = os.open(os.devnull, os.O_RDWR)  # a reader of the caller's stdout sees its end when the parent ends
+    for fd in (0, 1):
+        os.dup2(null, fd)
+    os.close(null)
+    die_with_parent(parent, watch_reader, death_signal)
+    while True:
+        try:
+            message = connection.recv()
+        except (EOFError, OSError):
+            return
+        kind, slot, shape, block = message
+        try:
+            if kind == "make":
+                block = make(shape)  # shape: the block's index
+            elif block is None:
+                count = int(np.prod(shape))
+                block = np.frombuffer(inputs[slot], dtype=np.float64, count=count).reshape(shape)
+            result = format_block(block)
+            answer = _answer(result, slot, outputs[slot])
+        except DataError as error:
+            answer = ("data", (error.message, error.source, error.line, error.column))
+        except MemoryError:
+            answer = ("memory",)
+        except Exception as error:  # a bug: the parent reports it as an internal error
+            answer = ("internal", f"{type(error).__name__}: {error}")
+        try:
+            connection.send(answer)
+        except OSError:  # the parent has gone
+            return
+
+
+def _answer(result: Any, slot: int, output: mmap.mmap) -> tuple:
+    """The message for ``result``: its texts copied into the output slot, or,
+    if they do not fit, the result itself."""
+    texts = result if isinstance(result, tuple) else (result,)
+    lengths = tuple(len(text) for text in texts)
+    if sum(lengths) > len(output):
+        return ("large", slot, result)
+    at = 0
+    for text, length in zip(texts, lengths, strict=True):
+        output[at : at + length] = text
+        at += length
+    return ("text", slot, lengths, isinstance(result, tuple))
