@@ -69,12 +69,15 @@ INPUT_SLOT_BYTES = WRITE_ROWS * 16 * 8
 OUTPUT_SLOT_BYTES = 1 << 25
 
 
-def parallel_texts(jobs: int, threshold: int = PARALLEL_SAMPLES) -> TextMap:
+def parallel_texts(jobs: int, threshold: int | None = None) -> TextMap:
     """The TextMap (writers.sampled) that formats the blocks of every curve
-    of at least ``threshold`` samples in ``jobs`` worker processes; smaller
-    curves, and every curve when jobs is 1, are formatted here."""
+    of at least ``threshold`` samples (default PARALLEL_SAMPLES) in ``jobs``
+    worker processes; smaller curves, and every curve when jobs is 1, are
+    formatted here."""
     if jobs <= 1:
         return serial_texts
+    if threshold is None:
+        threshold = PARALLEL_SAMPLES
 
     def texts(format_block: Callable[[np.ndarray], Any], blocks: Iterable[np.ndarray],
               rows: int | None = None, indexed: Indexed | None = None) -> Iterator[Any]:

@@ -1,0 +1,286 @@
+"""One large output on every core (pipeline.parallel, ``convert -j N``):
+the same bytes for any worker count and chunk size, a worker's failure is
+one line and the right exit status, a signal stops everything within a
+second with no output, and small outputs fork nothing."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from spline_cli.common.errors import DataError
+from spline_cli.pipeline import convert as pipeline
+from spline_cli.pipeline import parallel
+from spline_cli.pipeline.convert import ConvertOptions, convert
+from spline_cli.writers.sampled import SvgOptions
+
+CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
+
+#: The outputs whose bytes must not depend on the worker count: (format, ConvertOptions fields).
+CASES = {
+    "csv": ("csv", {}),
+    "json": ("json", {}),
+    "svg polyline": ("svg", {}),
+    "svg path": ("svg", {"svg": SvgOptions(style="path")}),
+    "csv --fields": ("csv", {"fields": ("segment", "u", "x", "y", "speed", "curvature", "s")}),
+    "json --fields": ("json", {"fields": ("t", "x", "y", "dx", "dy")}),
+    "csv --spacing": ("csv", {"spacing": 0.25}),
+    "svg --tolerance": ("svg", {"tolerance": 0.01}),
+    "json --precision": ("json", {"precision": 3}),
+}
+
+
+def walk(count: int, seed: int) -> np.ndarray:
+    return np.cumsum(np.random.default_rng(seed).standard_normal((count, 2)), axis=0)
+
+
+def written(tmp_path: Path, source: Path, case: str, jobs: int, chunk_segments: int = 4096,
+            name: str = "out") -> bytes:
+    fmt, fields = CASES[case]
+    options = replace(ConvertOptions(), jobs=jobs, chunk_segments=chunk_segments, **fields)
+    target = tmp_path / f"{name}.{fmt}"
+    convert([str(source)], str(target), None, fmt, options)
+    return target.read_bytes()
+
+
+@pytest.fixture
+def every_curve_in_workers(monkeypatch):
+    """Workers for any output, however small, and long curves made while
+    written (indexed blocks) from the first sample: what the pool does for a
+    million points, on inputs a test can afford."""
+    monkeypatch.setattr(parallel, "PARALLEL_SAMPLES", 0)
+    monkeypatch.setattr(pipeline, "EAGER_SAMPLES", 0)
+    monkeypatch.setattr(pipeline, "EAGER_STREAMED_SEGMENTS", 0)
+
+
+@pytest.mark.usefixtures("every_curve_in_workers")
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(case=st.sampled_from(sorted(CASES)), jobs=st.integers(1, 4), chunk_segments=st.integers(1, 40),
+       count=st.integers(4, 300), seed=st.integers(0, 2**16))
+def test_the_bytes_do_not_depend_on_the_worker_count_or_the_chunk_size(tmp_path_factory, case, jobs, chunk_segments,
+                                                                       count, seed):
+    folder = tmp_path_factory.mktemp("same")
+    source = folder / "walk.csv"
+    np.savetxt(source, walk(count, seed), delimiter=",", header="x,y", comments="", fmt="%.17g")
+    alone = written(folder, source, case, jobs=1, name="alone")
+    assert written(folder, source, case, jobs, chunk_segments) == alone
+
+
+@pytest.mark.usefixtures("every_curve_in_workers")
+@pytest.mark.parametrize("fmt", ["csv", "json", "svg"])
+def test_several_curves_keep_their_order_and_labels(tmp_path, fmt):
+    source = tmp_path / "curves.csv"
+    rows = [f"{label},{x!r},{y!r}" for label in ("b", '"a, quoted"', "c") for x, y in walk(60, len(label)).tolist()]
+    source.write_text("curve,x,y\n" + "\n".join(rows) + "\n")
+    outputs = {}
+    for jobs in (1, 3):
+        target = tmp_path / f"out{jobs}.{fmt}"
+        convert([str(source)], str(target), None, fmt, replace(ConvertOptions(), jobs=jobs, chunk_segments=7))
+        outputs[jobs] = target.read_bytes()
+    assert outputs[3] == outputs[1]
+
+
+def test_jobs_one_and_small_outputs_start_no_worker(tmp_path, monkeypatch):
+    def no_pool(*args, **kwargs):
+        raise AssertionError("a worker pool was started")
+
+    monkeypatch.setattr(parallel, "_Pool", no_pool)
+    source = tmp_path / "small.csv"
+    np.savetxt(source, walk(1000, 1), delimiter=",", fmt="%.17g")  # 15,985 samples: below the threshold
+    for jobs in (1, 4):
+        convert([str(source)], str(tmp_path / "out.csv"), None, "csv", replace(ConvertOptions(), jobs=jobs))
+    monkeypatch.setattr(parallel, "PARALLEL_SAMPLES", 0)
+    convert([str(source)], str(tmp_path / "out.csv"), None, "csv", replace(ConvertOptions(), jobs=1))
+
+
+def test_the_threshold_is_between_a_small_and_a_large_conversion():
+    """Below it a pool cannot pay (forking costs milliseconds, a block of
+    65,536 rows takes ~10 ms to format); above, every output of a million
+    points is formatted on every core."""
+    assert 4 * parallel.WRITE_ROWS <= parallel.PARALLEL_SAMPLES <= 1_000_000
+
+
+# ---------------------------------------------------------------- failures in a worker
+
+
+def blocks(count: int = 12, rows: int = 100) -> list[np.ndarray]:
+    return [np.full((rows, 2), float(index)) for index in range(count)]
+
+
+def formatted_in_workers(format_block, jobs: int = 2) -> list:
+    return list(parallel.parallel_texts(jobs, threshold=0)(format_block, blocks(), 1200))
+
+
+def test_the_texts_come_back_in_order_whatever_worker_made_them():
+    def text(block):
+        time.sleep(0.02 if int(block[0, 0]) % 3 == 0 else 0.0)  # some workers late
+        return f"{block[0, 0]:g}:{len(block)}\n".encode()
+
+    assert formatted_in_workers(text, jobs=3) == [f"{index}:100\n".encode() for index in range(12)]
+
+
+def test_a_text_too_large_for_its_slot_still_arrives_whole(monkeypatch):
+    monkeypatch.setattr(parallel, "OUTPUT_SLOT_BYTES", 64)
+    texts = formatted_in_workers(lambda block: b"%d" % block[0, 0] * 50)
+    assert texts == [b"%d" % index * 50 for index in range(12)]
+
+
+def test_a_data_error_in_a_worker_is_the_same_data_error():
+    def refuse(block):
+        if block[0, 0] == 7:
+            raise DataError("sample 7 is not finite", source="walk.csv", line=3)
+        return b"ok"
+
+    with pytest.raises(DataError) as caught:
+        formatted_in_workers(refuse)
+    assert str(caught.value) == str(DataError("sample 7 is not finite", source="walk.csv", line=3))
+
+
+def test_a_bug_in_a_worker_is_an_internal_error_naming_it():
+    def broken(block):
+        raise KeyError("no such column")
+
+    with pytest.raises(RuntimeError, match=r"a formatting worker failed: KeyError: 'no such column'"):
+        formatted_in_workers(broken)
+
+
+def test_a_memory_error_in_a_worker_is_a_memory_error():
+    def greedy(block):
+        raise MemoryError
+
+    with pytest.raises(MemoryError):
+        formatted_in_workers(greedy)
+
+
+def test_a_worker_killed_is_a_data_error_and_the_others_end(monkeypatch):
+    started = []
+    original = parallel._Pool.__init__
+
+    def recorded(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        started.extend(worker.process for worker in self.workers)
+
+    monkeypatch.setattr(parallel._Pool, "__init__", recorded)
+
+    def killed(block):
+        if block[0, 0] == 5:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return b"ok"
+
+    with pytest.raises(DataError, match=r"a process formatting the output was killed \(SIGKILL; out of memory\?\)"):
+        formatted_in_workers(killed)
+    assert started and all(process.exitcode is not None for process in started)
+
+
+# ---------------------------------------------------------------- the command line
+
+
+@pytest.fixture(scope="module")
+def big_input(tmp_path_factory) -> Path:
+    """200,000 points: with -n 64 to CSV, 12.8M rows, seconds of work on two processes."""
+    path = tmp_path_factory.mktemp("big") / "big.txt"
+    np.savetxt(path, walk(200_000, 3), fmt="%.6f")
+    return path
+
+
+def start(arguments: list[str], cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen([str(CONSOLE_SCRIPT), *arguments], cwd=cwd, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def children_of(pid: int) -> list[int]:
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(child) for child in text.split()]
+
+
+def formatting_workers(process: subprocess.Popen, count: int, seconds: float = 60) -> list[int]:
+    """The conversion's worker processes, once ``count`` of them run and writing has begun."""
+    deadline = time.monotonic() + seconds
+    while True:
+        assert process.poll() is None, "finished before its workers were seen"
+        assert time.monotonic() < deadline
+        workers = children_of(process.pid)
+        if len(workers) >= count:
+            return workers
+        time.sleep(0.005)
+
+
+def gone(pid: int) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return True
+    return status == "Z"
+
+
+needs_proc = pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
+
+
+@needs_proc
+@pytest.mark.parametrize("signum, status, line", [(signal.SIGINT, 130, b"spline-cli: interrupted\n"),
+                                                  (signal.SIGTERM, 143, b"spline-cli: terminated\n")])
+def test_a_signal_stops_the_parent_and_its_workers_within_a_second_leaving_no_output(tmp_path, big_input, signum,
+                                                                                     status, line):
+    process = start(["convert", str(big_input), "-n", "64", "-j", "2", "-o", "out.csv"], tmp_path)
+    workers = formatting_workers(process, 2)
+    time.sleep(0.2)
+    sent = time.monotonic()
+    process.send_signal(signum)
+    stdout, stderr = process.communicate(timeout=60)
+    assert time.monotonic() - sent < 1.0
+    assert (process.returncode, stderr, stdout) == (status, line, b"")
+    assert os.listdir(tmp_path) == []
+    assert all(gone(worker) for worker in workers)
+
+
+@needs_proc
+def test_a_killed_worker_is_one_line_exit_status_1_and_no_output(tmp_path, big_input):
+    (tmp_path / "out.csv").write_bytes(b"precious\n")
+    process = start(["convert", str(big_input), "-n", "64", "-j", "2", "-o", "out.csv"], tmp_path)
+    workers = formatting_workers(process, 2)
+    time.sleep(0.2)
+    os.kill(workers[0], signal.SIGKILL)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 1, stderr
+    assert stderr == (b"spline-cli: error: a process formatting the output was killed (SIGKILL; out of memory?):"
+                      b" nothing was written; try --jobs 1\n")
+    assert sorted(os.listdir(tmp_path)) == ["out.csv"]
+    assert (tmp_path / "out.csv").read_bytes() == b"precious\n"
+    assert all(gone(worker) for worker in workers)
+
+
+@needs_proc
+def test_workers_die_with_a_parent_killed_outright(tmp_path, big_input):
+    process = start(["convert", str(big_input), "-n", "64", "-j", "2", "-o", "out.csv"], tmp_path)
+    workers = formatting_workers(process, 2)
+    process.kill()
+    process.communicate(timeout=60)
+    deadline = time.monotonic() + 2.0
+    while not all(gone(worker) for worker in workers):
+        assert time.monotonic() < deadline, "a worker outlived its parent"
+        time.sleep(0.01)
+
+
+def test_the_command_line_gives_the_same_bytes_with_one_and_two_jobs(tmp_path):
+    source = tmp_path / "walk.txt"
+    np.savetxt(source, walk(40_000, 4), fmt="%.17g")  # 639,985 samples: above the threshold
+    outputs = []
+    for jobs in ("1", "2"):
+        result = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(source), "-j", jobs, "--to", "json"],
+                                capture_output=True, timeout=120, check=True)
+        outputs.append(result.stdout)
+    assert outputs[0] == outputs[1]
