@@ -277,7 +277,7 @@ def test_workers_die_with_a_parent_killed_outright(tmp_path, big_input):
 
 def test_the_command_line_gives_the_same_bytes_with_one_and_two_jobs(tmp_path):
     source = tmp_path / "walk.txt"
-    np.savetxt(source, walk(40_000, 4), fmt="%.17g")  # 639,985 samples: above the threshold
+    np.savetxt(source, walk(40_000, 4), fmt="%.17g")  # 639,985 samples: above the threshold (2^18)
     outputs = []
     for jobs in ("1", "2"):
         result = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(source), "-j", jobs, "--to", "json"],

@@ -59,14 +59,18 @@ Indexed = tuple[int, Callable[[int], np.ndarray]]
 #: passing the blocks costs about what formatting this many samples in
 #: parallel saves (measured: tests/test_parallel.py, README "Performance").
 PARALLEL_SAMPLES = 1 << 18
-#: Slots per worker: one block formatted while the next is filled.
+#: Slots per worker: one job formatted while the next waits.
 SLOTS = 2
+#: Blocks a worker makes and formats per job when it makes them itself
+#: (SampledCurve.indexed): every hand-off waits for a process to be
+#: scheduled, milliseconds on a loaded machine.
+GROUP = 4
 #: An input slot holds a block of WRITE_ROWS rows of up to 16 float columns
 #: (--fields has at most 13); an output slot its text.  Address space only:
 #: pages are used as they are touched.  A larger block or text crosses the
 #: connection instead.
 INPUT_SLOT_BYTES = WRITE_ROWS * 16 * 8
-OUTPUT_SLOT_BYTES = 1 << 25
+OUTPUT_SLOT_BYTES = 1 << 26
 
 
 def parallel_texts(jobs: int, threshold: int | None = None) -> TextMap:
@@ -90,7 +94,11 @@ def parallel_texts(jobs: int, threshold: int | None = None) -> TextMap:
             yield from serial_texts(format_block, blocks)
             return
         try:
-            yield from pool.texts(blocks if indexed is None else range(indexed[0]))
+            if indexed is None:
+                yield from pool.texts(blocks)
+            else:  # GROUP blocks a job: fewer hand-offs, each of which waits for a process to be scheduled
+                yield from pool.texts(range(first, min(indexed[0], first + GROUP))
+                                      for first in range(0, indexed[0], GROUP))
         finally:
             pool.stop()
 
@@ -111,6 +119,8 @@ class _Pool:
 
     def __init__(self, jobs: int, format_block: Callable[[np.ndarray], Any], indexed: Indexed | None = None) -> None:
         import multiprocessing
+
+        _keep_heap()  # inherited by the workers
 
         context = multiprocessing.get_context("fork")
         # the parent alone holds the watchdog's write end: its EOF tells the workers that it has gone
@@ -135,7 +145,7 @@ class _Pool:
             self.stop()
             raise
 
-    def texts(self, blocks: Iterable[np.ndarray | int]) -> Iterator[Any]:
+    def texts(self, blocks: Iterable[np.ndarray | range]) -> Iterator[Any]:
         """format_block of every block (or block index), in order: block k goes to worker
         k % jobs, slot (k // jobs) % SLOTS; at most jobs * SLOTS blocks are
         out at a time, and the oldest is always the next one yielded."""
@@ -151,9 +161,9 @@ class _Pool:
         while pending:
             yield self._result(*pending.popleft())
 
-    def _send(self, worker: _Worker, slot: int, block: np.ndarray | int) -> None:
-        if isinstance(block, int):  # the worker makes it
-            message: tuple = ("make", slot, block, None)
+    def _send(self, worker: _Worker, slot: int, block: np.ndarray | range) -> None:
+        if isinstance(block, range):  # the worker makes them
+            message: tuple = ("make", slot, (block.start, block.stop), None)
         elif (block := np.asarray(block)).dtype == np.float64 and block.nbytes <= INPUT_SLOT_BYTES:
             np.frombuffer(worker.inputs[slot], dtype=np.float64, count=block.size).reshape(block.shape)[...] = block
             message = ("block", slot, block.shape, None)
@@ -198,14 +208,13 @@ class _Pool:
         return RuntimeError(f"a process formatting the output {exit_description(code)}")
 
     def stop(self) -> None:
-        """End the workers: an idle one at the end of its connection, a busy
-        one (the parent stops early) by SIGTERM, SIGKILL after STOP_SECONDS."""
+        """End the workers now: SIGTERM (an idle worker has nothing left to
+        do, a busy one is stopped early: the parent has failed or been
+        stopped), SIGKILL for any still there after STOP_SECONDS."""
         import time
 
         for worker in self.workers:
-            worker.connection.close()  # an idle worker sees EOF and ends
-        for worker in self.workers:
-            worker.process.join(timeout=0.05)
+            worker.connection.close()
             if worker.process.exitcode is None:
                 worker.process.terminate()
         deadline = time.monotonic() + STOP_SECONDS
@@ -220,6 +229,23 @@ class _Pool:
         self.workers = []
         for end in (self.watch_reader, self.watch_writer):
             end.close()
+
+
+def _keep_heap() -> None:
+    """glibc's malloc told to serve blocks of up to 32 MB from the heap and
+    to keep up to 64 MB of freed heap (mallopt): by default each large
+    temporary (a block's arrays, a text of megabytes) is a fresh mmap,
+    every one of its pages a page fault to zero, and in a forked worker,
+    whose heap is copy-on-write, that was a third of its time (measured:
+    ~1,500 faults per block)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None)
+        libc.mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD
+        libc.mallopt(-1, 64 << 20)  # M_TRIM_THRESHOLD
+    except (OSError, AttributeError):  # not glibc: the default allocation stays
+        pass
 
 
 # ---------------------------------------------------------------- in the worker
@@ -244,16 +270,17 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, in
     while True:
         try:
             message = connection.recv()
-        except (EOFError, OSError):
-            return
+        except (EOFError, OSError):  # the parent has closed it (or gone): nothing to clean up
+            os._exit(0)
         kind, slot, shape, block = message
         try:
-            if kind == "make":
-                block = make(shape)  # shape: the block's index
-            elif block is None:
-                count = int(np.prod(shape))
-                block = np.frombuffer(inputs[slot], dtype=np.float64, count=count).reshape(shape)
-            result = format_block(block)
+            if kind == "make":  # shape: the blocks' indices, first and stop
+                result = _joined([format_block(make(index)) for index in range(*shape)])
+            else:
+                if block is None:
+                    count = int(np.prod(shape))
+                    block = np.frombuffer(inputs[slot], dtype=np.float64, count=count).reshape(shape)
+                result = format_block(block)
             answer = _answer(result, slot, outputs[slot])
         except DataError as error:
             answer = ("data", (error.message, error.source, error.line, error.column))
@@ -264,7 +291,14 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, in
         try:
             connection.send(answer)
         except OSError:  # the parent has gone
-            return
+            os._exit(0)
+
+
+def _joined(results: list[Any]) -> Any:
+    """The texts of consecutive blocks as one (per key, for tuples of texts)."""
+    if isinstance(results[0], tuple):
+        return tuple(b"".join(texts) for texts in zip(*results, strict=True))
+    return b"".join(results)
 
 
 def _answer(result: Any, slot: int, output: mmap.mmap) -> tuple:
