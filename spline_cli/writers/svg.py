@@ -37,6 +37,11 @@ from spline_cli.writers.sampled import SampledCurve, SvgOptions, TextMap, drawin
 
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
+#: The point lists' spool is memory up to this size, then a temporary file.
+SPOOL_BYTES = 1 << 23
+#: A curve of at most this many samples is formatted into the spool (made once); a longer one
+#: of the S*N+1 rule is made again when written, its text never spooled (_PointText).
+SPOOLED_ROWS = 1 << 16
 #: Characters that XML 1.0 cannot carry, even escaped (they become U+FFFD in an SVG title).
 NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
@@ -108,7 +113,7 @@ class _PointText:
         self.place = place
         self.writing = writing
         self.texts = texts
-        self.spool = tempfile.SpooledTemporaryFile(max_size=1 << 23)
+        self.spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES)
         #: per point list: (start, end) in the spool, or (a factory of its blocks, their rows or None)
         self.spans: list[tuple[int, int] | tuple[Callable[[], Iterable[np.ndarray]], int | None]] = []
         self.lows: list[np.ndarray] = []
@@ -151,11 +156,17 @@ class _PointText:
         return format_rows(prepare(xy, self.precision), None, row_end=b"\n")
 
     def _bound(self, xy: np.ndarray) -> None:
-        if xy.shape[0]:
+        if 0 < xy.shape[0] <= 256:  # a short list: one reduction each way
+            self.lows.append(xy.min(axis=0))
+            self.highs.append(xy.max(axis=0))
+        elif xy.shape[0]:
             # per column: numpy reduces a long strided column far faster
             # than an (n, 2) array along axis 0
             self.lows.append(np.array([xy[:, 0].min(), xy[:, 1].min()]))
             self.highs.append(np.array([xy[:, 0].max(), xy[:, 1].max()]))
+        if len(self.lows) >= 1024:  # many curves: the bounds so far folded into one, memory stays flat
+            self.lows = [np.min(self.lows, axis=0)]
+            self.highs = [np.max(self.highs, axis=0)]
 
     def measure(self, blocks: Iterable[np.ndarray]) -> None:
         """Take the bounds of points drawn in another form (a Bézier path's
@@ -239,8 +250,10 @@ def _format_points(text: _PointText, curves: list[SampledCurve], options: SvgOpt
             start = text.add(iter((overlays.bezier_start(curve.plan),)), bounded=False)
             points.curves.append((start, text.add(overlays.bezier_blocks(curve.plan), bounded=False)))
         else:  # the polynomial type is no piecewise cubic: its samples, as a polyline
-            # samples of the S*N+1 rule are cheap to make again: formatted straight into the document
-            again = curve.chunks if curve.samples_per_segment is not None else None
+            # a long curve of the S*N+1 rule is cheaper to make again than to spool: bounded now,
+            # formatted straight into the document
+            long = curve.samples_per_segment is not None and (curve.count is None or curve.count > SPOOLED_ROWS)
+            again = curve.chunks if long else None
             points.curves.append(text.add(curve.chunks(), again=again, rows=curve.count, indexed=curve.indexed))
     if options.show:  # the control points are drawn, so the view must hold them
         points.controls = [text.add(_rows_of(curve.control)) for curve in curves]
@@ -457,12 +470,11 @@ def import_svgwrite():
 
 
 @functools.cache
-def _streamed_elements() -> tuple[type, type]:
-    """svgwrite's Polyline and Path with their point data filled in while
-    the document is written (the classes need svgwrite, imported late)."""
+def _streamed_polyline() -> type:
+    """svgwrite's Polyline with its points filled in while the document is
+    written (the class needs svgwrite, imported late)."""
     import_svgwrite()
     from svgwrite.base import BaseElement
-    from svgwrite.path import Path
     from svgwrite.shapes import Polyline
 
     class StreamedPolyline(Polyline):
@@ -476,18 +488,7 @@ def _streamed_elements() -> tuple[type, type]:
             self.attribs["points"] = self.token
             return BaseElement.get_xml(self)
 
-    class StreamedPath(Path):
-        """A path whose d attribute holds placeholders."""
-
-        def __init__(self, data: str, **extra: Any) -> None:
-            super().__init__(debug=False, **extra)  # svgwrite's path data checker is not loaded
-            self.data = data
-
-        def get_xml(self):
-            self.attribs["d"] = self.data
-            return BaseElement.get_xml(self)
-
-    return StreamedPolyline, StreamedPath
+    return StreamedPolyline
 
 
 class _Placeholders:
@@ -499,9 +500,11 @@ class _Placeholders:
         while any(marker in str(curve.label) for curve in curves):
             marker += "@"
         self.marker = marker
-        self.lists: dict[str, int] = {}  # token -> point list in the spool
+        self.lists: dict[str, int | None] = {}  # token -> point list in the spool (None: the curves' elements)
         #: A CR in a title, written as &#13;: a raw one reads back as LF (XML's end-of-line rule).
         self.carriage_return = f"{marker}CR{marker}"
+        #: The curves' elements, written where their layer's placeholder is (_add_curves).
+        self.curves = _CurveElements()
 
     def token(self, name: str, index: int) -> str:
         """The placeholder of point list ``index``, written next in the document."""
@@ -529,13 +532,20 @@ def _skeleton(view: _View, options: SvgOptions, y_up: bool) -> tuple[Any, Any]:
 
 
 def _write_document(stream: BinaryIO, drawing: Any, slots: _Placeholders, text: _PointText) -> None:
-    """The document, each placeholder replaced by its point list."""
+    """The document, each placeholder replaced by its point list, and the
+    curves' layer by its elements (_CurveElements)."""
     buffer = io.StringIO()
     drawing.write(buffer, pretty=True, indent=1)
     document = buffer.getvalue().replace(slots.carriage_return, "&#13;")
     position = 0
     for token, index in slots.lists.items():
         at = document.index(token, position)
+        if index is None:  # the curves' elements, on lines of their own at this one's indent
+            line = document.rindex("\n", 0, at) + 1
+            stream.write(document[position:line].encode())
+            slots.curves.write(stream, document[line:at], text)
+            position = at + len(token) + 1  # and its newline
+            continue
         stream.write(document[position:at].encode())
         text.copy(index, stream)
         position = at + len(token)
@@ -544,12 +554,60 @@ def _write_document(stream: BinaryIO, drawing: Any, slots: _Placeholders, text: 
         stream.write(b"\n")
 
 
+@dataclass
+class _CurveElements:
+    """The element of every curve, written as text straight into the
+    document: a curve costs the text of its element, not an svgwrite element
+    and its share of the document svgwrite builds (with 200,000 curves that
+    was 1.5 GB).  The text is exactly what svgwrite's pretty printing gave
+    (tests/test_svg_text.py checks it against svgwrite): attributes sorted,
+    one space of indent a level, the title's text escaped as
+    xml.dom.minidom escapes it (& < " >), a carriage return as &#13; (a raw
+    one reads back as a line feed), a character XML cannot carry as U+FFFD."""
+
+    curves: list[SampledCurve] = field(default_factory=list)
+    #: per curve: its point list, or (its start, its Bézier control points) in the _PointText
+    points: list[int | tuple[int, int]] = field(default_factory=list)
+    colours: list[str] = field(default_factory=list)
+    width: str = ""
+
+    def write(self, stream: BinaryIO, indent: str, text: _PointText) -> None:
+        for curve, where, colour in zip(self.curves, self.points, self.colours, strict=True):
+            if isinstance(where, tuple):
+                start, bezier = where
+                stream.write(f'{indent}<path class="curve" d="M'.encode())
+                text.copy(start, stream)
+                stream.write(b" C")
+                text.copy(bezier, stream)
+                name = "path"
+            else:
+                stream.write(f'{indent}<polyline class="curve" points="'.encode())
+                text.copy(where, stream)
+                name = "polyline"
+            title = title_text(curve.label)
+            title = f"{indent} <title>{title}</title>" if title else f"{indent} <title/>"
+            stream.write(f'" stroke="{colour}" stroke-width="{self.width}">\n{title}\n{indent}</{name}>\n'.encode())
+
+
+def title_text(label: Any) -> str:
+    """A curve's label as the text of its SVG <title>, escaped (_CurveElements)."""
+    title = NOT_XML.sub("\ufffd", str(label))
+    if not _ESCAPED.isdisjoint(title):
+        title = title.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;").replace(">", "&gt;")
+        title = title.replace("\r", "&#13;")
+    return title
+
+
+#: What a title's text escapes.
+_ESCAPED = frozenset('&<">\r')
+
+
 # ---------------------------------------------------------------- layers
 
 
 def _add_comb(drawing: Any, root: Any, combs: list[tuple[int, int]], slots: _Placeholders, view: _View) -> None:
     """The curvature combs: thin grey teeth, then the purple line of their tips."""
-    polyline, _ = _streamed_elements()
+    polyline = _streamed_polyline()
     group = root.add(drawing.g(class_="curvature", fill="none", stroke_linejoin="round"))
     for index, (teeth, tips) in enumerate(combs):
         for name, points, width_factor in (("teeth", teeth, 0.25), ("tips", tips, 0.5)):
@@ -561,27 +619,30 @@ def _add_comb(drawing: Any, root: Any, combs: list[tuple[int, int]], slots: _Pla
 def _add_curves(drawing: Any, root: Any, curves: list[SampledCurve], points: list[int | tuple[int, int]],
                 slots: _Placeholders, view: _View, options: SvgOptions) -> None:
     """One element per curve, titled with its label: a polyline of its
-    samples, or a path of its Bézier segments."""
-    polyline, path = _streamed_elements()
+    samples, or a path of its Bézier segments; written as text where the
+    layer's placeholder element is (_CurveElements)."""
+    import_svgwrite()
+    from svgwrite.base import BaseElement
+
     width = format_number(options.stroke_width if options.stroke_width is not None else view.stroke)
     layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
-    for index, (curve, where) in enumerate(zip(curves, points, strict=True)):
-        colour = options.stroke or PALETTE[index % len(PALETTE)]
-        if isinstance(where, tuple):
-            start, bezier = where
-            data = f"M{slots.token(f'start-{index}', start)} C{slots.token(f'bezier-{index}', bezier)}"
-            element = path(data, class_="curve", stroke=colour, stroke_width=width)
-        else:
-            element = polyline(slots.token(f"points-{index}", where), class_="curve", stroke=colour,
-                               stroke_width=width)
-        element.set_desc(title=NOT_XML.sub("\ufffd", str(curve.label)).replace("\r", slots.carriage_return))
-        layer.add(element)
+    marker = BaseElement(debug=False)
+    marker.elementname = _CURVES_MARKER
+    layer.add(marker)
+    slots.lists[f"<{_CURVES_MARKER}/>"] = None
+    colours = [options.stroke or PALETTE[index % len(PALETTE)] for index in range(len(curves))]
+    slots.curves = _CurveElements(curves, points, colours, width)
+
+
+#: The name of the element that stands for the curves in svgwrite's document
+#: (no title can hold it: a title's "<" is escaped).
+_CURVES_MARKER = "spline-cli-curves"
 
 
 def _add_control_polygon(drawing: Any, root: Any, curves: list[SampledCurve], controls: list[int],
                          slots: _Placeholders, view: _View) -> None:
     """The control polygon of every curve, dashed (a closed curve's is a <polygon>)."""
-    polyline, _ = _streamed_elements()
+    polyline = _streamed_polyline()
     fmt, stroke = format_number, view.stroke
     group = root.add(drawing.g(class_="control-polygon", fill="none", stroke="#888888", stroke_width=fmt(stroke / 2),
                                stroke_dasharray=f"{fmt(stroke * 4)} {fmt(stroke * 2)}"))
