@@ -237,11 +237,13 @@ def _keep_heap() -> None:
     temporary (a block's arrays, a text of megabytes) is a fresh mmap,
     every one of its pages a page fault to zero, and in a forked worker,
     whose heap is copy-on-write, that was a third of its time (measured:
-    ~1,500 faults per block)."""
+    ~1,500 faults per block).  The heap freed so far is returned first
+    (malloc_trim), so that the workers start with less of it resident."""
     try:
         import ctypes
 
         libc = ctypes.CDLL(None)
+        libc.malloc_trim(0)  # the freed heap back to the system first: the workers inherit less of it
         libc.mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD
         libc.mallopt(-1, 64 << 20)  # M_TRIM_THRESHOLD
     except (OSError, AttributeError):  # not glibc: the default allocation stays
