@@ -8,6 +8,7 @@ first when chosen).
 
 from __future__ import annotations
 
+from functools import partial
 from typing import BinaryIO
 
 import numpy as np
@@ -15,13 +16,22 @@ import numpy as np
 from spline_cli.common.fields import INTEGER_FIELDS, value_fields
 from spline_cli.common.names import coordinate_names
 from spline_cli.writers.numbers import format_rows
-from spline_cli.writers.sampled import SampledCurve, SampledRun, csv_field, curve_count, in_row_blocks
+from spline_cli.writers.sampled import (
+    SampledCurve,
+    SampledRun,
+    TextMap,
+    csv_field,
+    curve_count,
+    in_row_blocks,
+    serial_texts,
+)
 
 
 def write_csv(stream: BinaryIO, curves: list[SampledCurve | SampledRun], precision: int | None = None,
-              fields: tuple[str, ...] | None = None) -> None:
+              fields: tuple[str, ...] | None = None, texts: TextMap = serial_texts) -> None:
     """The curves' samples as CSV: their coordinates (fields None), or the
-    value fields --fields chose, in that order."""
+    value fields --fields chose, in that order; ``texts`` formats the blocks
+    (writers.sampled.TextMap: here, or on every core)."""
     if fields is None:
         labelled = curve_count(curves) > 1
         columns = tuple(coordinate_names(curves[0].dims))
@@ -38,8 +48,9 @@ def write_csv(stream: BinaryIO, curves: list[SampledCurve | SampledRun], precisi
         if isinstance(curve, SampledRun):
             _write_run(stream, curve, precision, labelled)
             continue
-        for block in in_row_blocks(curve.chunks()):
-            stream.write(format_columns(block, columns, precision, prefix))
+        format_block = partial(format_columns, columns=columns, precision=precision, prefix=prefix)
+        for text in texts(format_block, in_row_blocks(curve.chunks()), curve.count, curve.indexed):
+            stream.write(text)
 
 
 def _write_run(stream: BinaryIO, run: SampledRun, precision: int | None, labelled: bool) -> None:
