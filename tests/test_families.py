@@ -289,12 +289,16 @@ def test_catmull_rom_zero_ends_match_d3_curve_catmull_rom(alpha, n):
 
 @pytest.mark.parametrize("kind", ["cardinal", "catmull-rom"])
 def test_zero_ends_have_zero_end_tangents(kind):
-    points = random_points(5)
-    curve = build(ControlCurve(points), CurveSpec(kind, "zero"))
-    tangents = curve.evaluate(np.array([0, curve.segment_count - 1]), np.array([0.0, 1.0]), 1)
-    assert np.all(tangents[0] == 0.0)  # the start tangent is a coefficient
-    close(tangents[1], np.zeros(2), points, 1e-14)  # 3a + 2b + c rounds
-    assert curve.segment_count == 4
+    # many point sets of their own seed: catmull-rom's start tangent missed 0
+    # by an ulp on about one in six (d12 * (p / d12) rounds)
+    rng = np.random.default_rng(290)
+    for _ in range(200):
+        points = rng.normal(size=(5, 2)) * 10.0
+        curve = build(ControlCurve(points), CurveSpec(kind, "zero"))
+        tangents = curve.evaluate(np.array([0, curve.segment_count - 1]), np.array([0.0, 1.0]), 1)
+        assert np.all(tangents[0] == 0.0), points  # the start tangent is a coefficient
+        close(tangents[1], np.zeros(2), points, 1e-14)  # 3a + 2b + c rounds
+        assert curve.segment_count == 4
 
 
 @pytest.mark.parametrize("kind", ["hermite", "bspline", "linear", "polynomial"])

@@ -71,8 +71,13 @@ def catmull_rom_segments(alpha: float) -> Callable:
         m1 = p2 + scale * (_safe_divide(-p0, d01) - _safe_divide(p2 - p0, d01 + d12))
         m2 = p2 + scale * (_safe_divide(p3 - p2, d23) - _safe_divide(p3, d12 + d23))
         degenerate = (d12 == 0.0)[:, None]  # p_k == p_{k+1}: a single point
-        m1 = np.where(degenerate, 0.0, m1)
-        m2 = np.where(degenerate, 0.0, m2)
+        # Where the formula is exactly 0 the rounded d12 * (p2 / d12) can miss
+        # it by an ulp: m1 = 0 when p_k-1 = p_k (d01 = 0) or p_k-1 = p_k+1
+        # (a zero end's mirrored point, d01 = d12); m2 likewise on the other side
+        flat_before = (d01 == 0.0) | np.all(padded[:-3] == padded[2:-1], axis=1)
+        flat_after = (d23 == 0.0) | np.all(padded[3:] == padded[1:-2], axis=1)
+        m1 = np.where(degenerate | flat_before[:, None], 0.0, m1)
+        m2 = np.where(degenerate | flat_after[:, None], 0.0, m2)
         return hermite_segments(origin, origin + p2, m1, m2), d12
 
     return segments
