@@ -36,10 +36,7 @@ from spline_cli.sampling.uniform import (
     check_sample_count,
     sample_blocks,
 )
-from spline_cli.writers.csv import write_csv
-from spline_cli.writers.json import write_json
 from spline_cli.writers.sampled import SampledCurve, SvgOptions, mixed_orientations
-from spline_cli.writers.svg import write_svg
 
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
 #: the output streams in flat memory, but a billion rows fill a disk.
@@ -271,7 +268,10 @@ def _locate(curve: ControlCurve, context: str, factory):
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
-    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with the options' precision."""
+    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with the options' precision.
+
+    Each writer is imported when its format is written: a small CSV
+    conversion does not pay for svgwrite nor the SVG writer's set-up."""
     if fmt in DRAWING_FORMATS:
         if options.fields is not None:
             raise ValueError("--fields applies to CSV and JSON output")
@@ -283,10 +283,16 @@ def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, optio
 
             write_png(stream, sampled, svg_options)
         else:
+            from spline_cli.writers.svg import write_svg
+
             write_svg(stream, sampled, svg_options)
     elif fmt == "csv":
+        from spline_cli.writers.csv import write_csv
+
         write_csv(stream, sampled, options.precision, options.fields)
     elif fmt == "json":
+        from spline_cli.writers.json import write_json
+
         write_json(stream, sampled, options.precision, options.fields)
     else:
         raise ValueError(f"unknown output format {shortened(fmt)}")

@@ -8,6 +8,10 @@ JSON, SVG and GeoJSON as whole documents of at most 1 GiB.  Every problem is
 a DataError naming the input, and the line and column (tables, XML) or the
 JSON path where it can.  A ColumnChoice (--columns, --tangent-columns,
 --id-column) applies to tables and JSON; SVG and GeoJSON refuse one.
+
+The JSON, SVG and GeoJSON readers are imported when an input of theirs is
+read: a CSV conversion's start-up does not compile their regular
+expressions (docs/reference.md, start-up).
 """
 
 from __future__ import annotations
@@ -17,7 +21,6 @@ from typing import Any
 from spline_cli.common.columns import DEFAULT_COLUMNS, ColumnChoice
 from spline_cli.common.errors import DataError
 from spline_cli.model.control import ControlCurve
-from spline_cli.readers import jsonin, shapes
 from spline_cli.readers.sources import Warn, detect_format, no_warning, opened
 from spline_cli.readers.table import FIRST_BLOCK_BYTES, blocks_of, iter_blocks, parse_csv_blocks
 
@@ -35,6 +38,8 @@ def read_curves(
         first = source.read(FIRST_BLOCK_BYTES)
         fmt = fmt or detect_format(None if path == "-" else path, first)
         if fmt in DOCUMENT_FORMATS:
+            from spline_cli.readers import jsonin, shapes
+
             limit = jsonin.MAX_JSON_BYTES if fmt == "json" else shapes.MAX_SHAPE_BYTES
             return parse_bytes(source.read_document(first, limit), source.name, fmt, hermite, warn,
                                columns=columns)
@@ -63,6 +68,8 @@ def parse_bytes(
         if fmt == "json":
             curves = parse_json(data, warn, columns)
         elif fmt in ("svg", "geojson"):
+            from spline_cli.readers import shapes
+
             _no_columns(columns, fmt)
             curves = shapes.parse_shapes(data, fmt, warn)
         else:
@@ -78,6 +85,8 @@ def parse_json(data: bytes | str, warn: Warn = no_warning, columns: ColumnChoice
     docs/reference.md section 5 (their points lists or records), or of a
     GeoJSON object: an object with neither "points" nor "curves" whose
     "type" is GeoJSON's."""
+    from spline_cli.readers import jsonin, shapes
+
     document = jsonin.load_json_points(data)
     if _is_geojson(document):
         _no_columns(columns, "geojson")
@@ -94,6 +103,8 @@ def _no_columns(columns: ColumnChoice, fmt: str) -> None:
 
 
 def _is_geojson(document: Any) -> bool:
+    from spline_cli.readers import shapes
+
     return (isinstance(document, dict) and "points" not in document and "curves" not in document
             and shapes.geojson_type(document) in shapes.GEOJSON_TYPES)
 

@@ -27,7 +27,6 @@ import re
 import signal
 import stat
 import sys
-import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import BinaryIO
@@ -146,7 +145,7 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
     # the try below (the unwinding removes it).
     blocked = _block_signals()
     try:
-        handle, temporary = tempfile.mkstemp(dir=directory, prefix=temporary_prefix(target), suffix=".tmp")
+        handle, temporary = _create_temporary(directory, temporary_prefix(target))
     except OSError as error:
         _unblock_signals(blocked)
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
@@ -172,6 +171,28 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
         raise
     finally:
         _LIVE.discard(temporary)
+
+
+#: The letters of a temporary file's random part (tempfile's: the _TEMPORARY pattern accepts them).
+_NAME_LETTERS = "abcdefghijklmnopqrstuvwxyz0123456789_"
+_CREATE_FLAGS = os.O_RDWR | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0) \
+    | getattr(os, "O_BINARY", 0)
+
+
+def _create_temporary(directory: str, prefix: str) -> tuple[int, str]:
+    """A new file ``directory/prefix + 8 random letters + .tmp``, created
+    exclusively with mode 0600, as tempfile.mkstemp does; (descriptor, path).
+
+    Written here rather than imported: tempfile brings shutil, random and
+    the compression modules, a tenth of a small conversion's start-up."""
+    for _ in range(100):
+        letters = "".join(_NAME_LETTERS[byte % len(_NAME_LETTERS)] for byte in os.urandom(8))
+        path = os.path.join(directory, f"{prefix}{letters}.tmp")
+        try:
+            return os.open(path, _CREATE_FLAGS, 0o600), path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no unused temporary name in {directory}")
 
 
 def _block_signals() -> set[int] | None:

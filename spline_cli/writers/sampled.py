@@ -7,7 +7,6 @@ about which spline made the samples.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -143,6 +142,8 @@ def json_scalar(value: Any) -> bytes:
     """A curve id (a string or a number) as JSON text, UTF-8; U+2028 and
     U+2029, which JavaScript before ES2019 reads as line ends inside a
     string, escaped as JSON allows."""
+    import json  # here: a CSV conversion's start-up does not need it
+
     if isinstance(value, str):
         _check_unicode(value)
     text = json.dumps(value, ensure_ascii=False)
