@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 import io
 import re
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
@@ -388,6 +389,10 @@ def _validation_only(*args: Any, **kwargs: Any) -> bool:
     raise RuntimeError("svgwrite's debug validation is not used by spline-cli")
 
 
+#: Held while svgwrite is imported: another thread must not take the half-imported module from sys.modules.
+_SVGWRITE_IMPORT = threading.Lock()
+
+
 def import_svgwrite():
     """Import svgwrite without the parts of its start-up spline-cli never uses.
 
@@ -397,13 +402,22 @@ def import_svgwrite():
     import time.  Stand-ins are seen while svgwrite is imported: their
     functions refuse, which also guarantees that writing SVG cannot touch the
     network.  Drawings are made with ``debug=False``, so svgwrite never calls
-    the validators.
+    the validators.  Threads drawing their first SVGs at once wait for one
+    import (the stand-ins are process-wide while it runs).
     """
+    import sys
+
+    with _SVGWRITE_IMPORT:
+        if "svgwrite" in sys.modules:
+            return sys.modules["svgwrite"]
+        return _import_with_stand_ins()
+
+
+def _import_with_stand_ins():
+    """svgwrite imported with the stand-ins in sys.modules (see import_svgwrite)."""
     import sys
     import types
 
-    if "svgwrite" in sys.modules:
-        return sys.modules["svgwrite"]
     network = types.ModuleType("urllib.request")
     network.urlopen = _no_network
     parser = types.ModuleType("svgwrite.data.svgparser")
