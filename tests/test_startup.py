@@ -119,3 +119,18 @@ def test_threads_writing_their_first_svgs_at_once_all_succeed(tmp_path: Path) ->
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
                               env=dict(os.environ, PYTHONPATH=str(ROOT)))
         assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_printable_text_skips_the_pattern_and_every_unsafe_character_is_unprintable() -> None:
+    """printable() returns str.isprintable() text as it is, without its
+    slow-to-compile pattern: sound only if every character the pattern
+    escapes is one that isprintable() refuses (checked over all of Unicode)."""
+    import re
+
+    from spline_cli.common import errors
+
+    pattern = re.compile(errors._UNSAFE)
+    assert [code for code in range(0x110000) if chr(code).isprintable() and pattern.match(chr(code))] == []
+    assert errors.printable("plain name.csv") == "plain name.csv"
+    assert errors.printable("a\u202eb\nc\udcff") == "a\\u202eb\\nc\\xff"
+    assert errors.shortened("c\udcff.csv") == "'c\\xff.csv'"

@@ -4,6 +4,7 @@ the one function that makes text echoed from an input safe to print."""
 from __future__ import annotations
 
 import re
+from functools import cache
 from typing import Any
 
 #: Characters that must not reach a terminal or a log as they are: C0 and C1
@@ -13,7 +14,8 @@ from typing import Any
 #: (CVE-2021-42574, "Trojan Source"), and lone surrogates (file names that
 #: are not UTF-8 reach Python as those, and cannot be encoded for output:
 #: a byte escaped so is shown as the byte, \xff, any other as \udXXX).
-_UNSAFE = re.compile("[\x00-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028-\u202e\u2066-\u2069\ud800-\udfff]")
+#: Every one of them is also not ``str.isprintable()``: printable text needs no pattern at all.
+_UNSAFE = "[\x00-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028-\u202e\u2066-\u2069\ud800-\udfff]"
 _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
 
 
@@ -21,6 +23,13 @@ _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
 #: that is not UTF-8 into the lone surrogate U+DC80-U+DCFF: that byte is
 #: what the name holds, and what a shell shows (\xff in bash's $'...').
 _ESCAPED_BYTES = range(0xDC80, 0xDD00)
+
+
+@cache
+def _compiled(pattern: str) -> re.Pattern:
+    """A pattern compiled on first use: the character classes spanning the
+    surrogates take milliseconds to compile, a cost every start-up paid."""
+    return re.compile(pattern)
 
 
 def _escaped(match: re.Match) -> str:
@@ -39,26 +48,33 @@ def printable(text: str) -> str:
     prints as it is spelled (pasted into ``$'...'``, it is the name).  Text
     already printable is returned unchanged (and escaping twice changes
     nothing more)."""
-    return _UNSAFE.sub(_escaped, text)
+    if text.isprintable():
+        return text
+    return _compiled(_UNSAFE).sub(_escaped, text)
 
 
-_SURROGATE = re.compile("[\ud800-\udfff]")
+_SURROGATE = "[\ud800-\udfff]"
 
 
 def encodable(text: str) -> str:
     """``text`` with only its lone surrogates escaped as ``printable`` does
     (``\\xff`` for a byte of a file name that is not UTF-8): for JSON,
     whose encoder refuses them and escapes everything else itself."""
-    return _SURROGATE.sub(_escaped, text)
+    if text.isprintable():
+        return text
+    return _compiled(_SURROGATE).sub(_escaped, text)
 
 
 #: In a repr, a surrogate-escaped byte written \udcff (not after an escaped backslash).
-_REPR_BYTE = re.compile(r"(?<!\\)((?:\\\\)*)\\udc([89a-f][0-9a-f])")
+_REPR_BYTE = r"(?<!\\)((?:\\\\)*)\\udc([89a-f][0-9a-f])"
 
 
 def _quoted(text: str) -> str:
     """repr(text), a byte of a file name that is not UTF-8 as the shell spells it: 'c\\xff.csv'."""
-    return _REPR_BYTE.sub(r"\1\\x\2", repr(text))
+    spelled = repr(text)
+    if "\\udc" not in spelled:
+        return spelled
+    return _compiled(_REPR_BYTE).sub(r"\1\\x\2", spelled)
 
 
 class DataError(Exception):
