@@ -36,15 +36,17 @@ fuzz: $(TEST_STAMP)
 golden: $(STAMP)
 	$(BIN)/python samples/run_cases.py tests/golden
 
-## bench: the benchmark of issue 3 (long: 1M and 10M points); writes bench/RESULTS.md.
+## bench: the benchmarks of issues 3, 10 and 13 (long: 1M and 10M points); writes bench/RESULTS.md.
 ## It measures spline-cli as users install it: a regular (not editable) install
-## in its own venv, with compiled bytecode.
+## in its own venv, with compiled bytecode. One group alone: make bench BENCH_ARGS="--only issue13"
+## (issue 13's table, a few minutes).
 BENCH_VENV := bench/.venv
+BENCH_ARGS ?=
 bench: $(STAMP)
 	rm -rf $(BENCH_VENV)
 	$(PYTHON) -m venv $(BENCH_VENV)
-	$(BENCH_VENV)/bin/pip install --quiet . scipy  # scipy: only the peer script uses it
-	$(BENCH_VENV)/bin/python bench/run.py --write-results
+	$(BENCH_VENV)/bin/pip install --quiet '.[dask]' scipy  # scipy: the peer script; dask: the Dask recipe's row
+	env -u PYTHONDONTWRITEBYTECODE $(BENCH_VENV)/bin/python bench/run.py --write-results $(BENCH_ARGS)
 
 lint: $(TEST_STAMP)
 	$(BIN)/ruff check spline_cli tests samples

@@ -21,8 +21,14 @@ Groups (``--only``): small, batch, 100k, 1m, mem1m, mem10m (skipped by --quick),
 analysis (issue 10, "analysis at the speed of conversion": --spacing, --tolerance,
 --fields and info against the plain conversion of the same --points-point walk,
 the 1M walk or its first --points lines; its own heading in RESULTS.md, and
-written alone it leaves the rest of RESULTS.md as it was).
-Only the standard library and numpy are used.
+written alone it leaves the rest of RESULTS.md as it was), issue13 (issue 13's
+targets side by side: 1M points with --jobs 2 and 1 against plotutils with the
+summed RSS of the process tree, JSON and SVG against CSV, start-up against
+`python -c "import numpy"`, the README's `$?` Makefile against a plotutils
+per-file Makefile and a rebuild after one touch, the Dask recipe against
+--out-dir; its own heading too: ``--only issue13 --write-results``).
+Only the standard library and numpy are used (the Dask row runs
+bench/peers/dask_batch.py, skipped without dask.distributed).
 """
 
 from __future__ import annotations
@@ -57,7 +63,7 @@ SMALL_FILES = 1000
 SMALL_POINTS = 20
 MEMORY_TYPES = ("hermite", "cardinal", "catmull-rom", "bspline", "linear")
 MEMORY_LIMIT_MB = 100
-GROUPS = ("small", "batch", "100k", "1m", "mem1m", "mem10m", "analysis")
+GROUPS = ("small", "batch", "100k", "1m", "mem1m", "mem10m", "analysis", "issue13")
 SIZES = {"100k": 100_000, "1m": 1_000_000, "10m": 10_000_000}
 CHUNK_ROWS = 250_000  # rows per chunk when writing the inputs
 MIB = 1024 * 1024
@@ -202,6 +208,9 @@ def generate_inputs(groups: set[str], points: int = ANALYSIS_POINTS) -> None:
         write_walk("10m", with_tangents=True)
     if "analysis" in groups:
         write_analysis_inputs(points)
+    if "issue13" in groups:
+        write_small_inputs()
+        write_walk("1m", with_tangents=False)
 
 
 # ------------------------------------------------------------------ plotutils
@@ -263,6 +272,7 @@ class Run:
     code: int
     stderr: str = ""
     floor_mb: float = 0.0  # ru_maxrss of `true` started the same way: what any child gets from fork()
+    tree_mb: float | None = None  # the largest sum of RSS over the child's process group, polled
 
 
 @dataclass
@@ -279,6 +289,13 @@ class Command:
     failed: Run | None = None
     checks: list[str] = field(default_factory=list)
     lines: int | None = None  # lines of the output file (header included), counted by _check
+    env: dict[str, str | None] = field(default_factory=dict)  # environment changes (None: unset)
+    tree: bool = False  # also poll the summed RSS of the child's process group (its workers)
+    cwd: str = ROOT
+
+    def tree_mb(self) -> float | None:
+        peaks = [run.tree_mb for run in self.runs if run.tree_mb is not None]
+        return max(peaks) if peaks else None
 
     def median_wall(self) -> float | None:
         return median([run.wall for run in self.runs]) if self.runs else None
@@ -314,14 +331,18 @@ class Runner:
         os.makedirs(LOGS, exist_ok=True)
         error_path = os.path.join(LOGS, command.key + ".stderr")
         stdout = open(command.stdout, "wb") if command.stdout else subprocess.DEVNULL
+        env = None
+        if command.env:
+            env = {name: value for name, value in {**os.environ, **command.env}.items() if value is not None}
         with open(error_path, "wb") as stderr:
             started = time.perf_counter()
             child = subprocess.Popen(
-                command.argv, cwd=ROOT, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
-                preexec_fn=self._limit, start_new_session=True,
+                command.argv, cwd=command.cwd, stdin=subprocess.DEVNULL, stdout=stdout, stderr=stderr,
+                preexec_fn=self._limit, start_new_session=True, env=env,
             )
             timer = threading.Timer(self.timeout, _kill_group, (child.pid,))
             timer.start()
+            poller = TreePoller(child.pid) if command.tree else None
             try:
                 _, status, usage = os.wait4(child.pid, 0)
             except BaseException:
@@ -330,6 +351,8 @@ class Runner:
                 raise
             finally:
                 timer.cancel()
+                if poller is not None:
+                    poller.stop()
             wall = time.perf_counter() - started
         child.returncode = os.waitstatus_to_exitcode(status)
         if stdout is not subprocess.DEVNULL:
@@ -343,7 +366,8 @@ class Runner:
             name = signal.Signals(-child.returncode).name
             message = f"killed by {name}" + (" (timeout)" if wall >= self.timeout else "") + (
                 f": {message}" if message else "")
-        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message)
+        return Run(wall, usage.ru_maxrss / 1024, child.returncode, message,
+                   tree_mb=poller.peak / MIB if poller is not None and poller.peak else None)
 
     def run_group(self, name: str, commands: list[Command], runs: int) -> None:
         """``runs`` rounds of every command, the start rotating each round."""
@@ -367,7 +391,49 @@ class Runner:
                     _check(command)
                 log(f"[{name} {round_ + 1}/{runs}] {command.key:<24} {status}")
                 _remove_output(command)
-        self.elapsed[name] = time.perf_counter() - started
+        self.elapsed[name] = self.elapsed.get(name, 0.0) + time.perf_counter() - started
+
+
+class TreePoller:
+    """The largest sum of resident memory over a process group (the child,
+    started in its own session, and every worker it forks), from /proc every
+    POLL_SECONDS: ru_maxrss gives the largest single process, not the sum.
+    A peak shorter than the interval can be missed."""
+
+    POLL_SECONDS = 0.02
+
+    def __init__(self, group: int) -> None:
+        self.group = group
+        self.peak = 0
+        self.page = os.sysconf("SC_PAGE_SIZE")
+        self._done = threading.Event()
+        self._thread = threading.Thread(target=self._poll, daemon=True)
+        self._thread.start()
+
+    def _poll(self) -> None:
+        while not self._done.is_set():
+            self.peak = max(self.peak, self.resident())
+            self._done.wait(self.POLL_SECONDS)
+
+    def resident(self) -> int:
+        total = 0
+        for entry in os.listdir("/proc"):
+            if not entry.isdigit():
+                continue
+            try:
+                with open(f"/proc/{entry}/stat", "rb") as handle:
+                    fields = handle.read().rsplit(b")", 1)[1].split()
+                if int(fields[2]) != self.group:  # the process group, after state and parent
+                    continue
+                with open(f"/proc/{entry}/statm", "rb") as handle:
+                    total += int(handle.read().split()[1]) * self.page
+            except (OSError, IndexError, ValueError):
+                continue  # gone meanwhile
+        return total
+
+    def stop(self) -> None:
+        self._done.set()
+        self._thread.join()
 
 
 def _kill_group(pid: int) -> None:
@@ -692,23 +758,30 @@ def _section(title: str, command: str, text_table: str, note_lines: list[str]) -
 
 
 def write_results(text_table: str | None, note_lines: list[str], command: str,
-                  analysis: tuple[str, list[str]] | None = None) -> None:
-    """RESULTS.md: the issue-3 table, then the analysis section under its own heading.
+                  analysis: tuple[str, list[str]] | None = None,
+                  issue13: tuple[str, list[str]] | None = None) -> None:
+    """RESULTS.md: the issue-3 table, then the analysis and issue-13 sections under their own headings.
 
     A part that this run did not measure (None) is kept as the file had it, so
-    ``--only analysis --write-results`` leaves the issue-3 table alone and the
-    other way round.
+    ``--only analysis --write-results`` leaves the other tables alone, and so on.
     """
-    old_main = old_analysis = ""
+    old = ""
     if os.path.exists(RESULTS):
         with open(RESULTS) as handle:
             old = handle.read()
-        found = re.search(rf"^{re.escape(ANALYSIS_HEADING)}$", old, re.MULTILINE)
-        old_main, old_analysis = (old[:found.start()], old[found.start():]) if found else (old, "")
+    headings = (ANALYSIS_HEADING, ISSUE13_HEADING)
+    starts = sorted((found.start(), heading) for heading in headings
+                    if (found := re.search(rf"^{re.escape(heading)}$", old, re.MULTILINE)))
+    old_parts = {heading: old[start:(starts[index + 1][0] if index + 1 < len(starts) else len(old))]
+                 for index, (start, heading) in enumerate(starts)}
+    old_main = old[:starts[0][0]] if starts else old
     main_part = old_main if text_table is None else _section("# Benchmark results (issue 3)", command,
                                                              text_table, note_lines)
-    analysis_part = old_analysis if analysis is None else _section(ANALYSIS_HEADING, command, *analysis)
-    parts = [part.strip("\n") for part in (main_part, analysis_part) if part.strip()]
+    analysis_part = old_parts.get(ANALYSIS_HEADING, "") if analysis is None else _section(
+        ANALYSIS_HEADING, command, *analysis)
+    issue13_part = old_parts.get(ISSUE13_HEADING, "") if issue13 is None else _section(
+        ISSUE13_HEADING, command, *issue13)
+    parts = [part.strip("\n") for part in (main_part, analysis_part, issue13_part) if part.strip()]
     with open(RESULTS, "w") as handle:
         handle.write("\n\n".join(parts) + "\n")
     log(f"wrote {rel(RESULTS)}")
@@ -955,6 +1028,279 @@ def analysis_table(rows: list[AnalysisRow], baseline: Command, timeout: float) -
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------------ issue 13
+
+ISSUE13_HEADING = "## Issue 13: both cores, every format as fast as CSV, start-up, Makefiles, Dask"
+ISSUE13_JOBS = 2  # --jobs of the 1M conversions: both cores of the reference machine
+ISSUE13_STARTUP_RUNS = 21  # at least 20 interleaved runs of each start-up command
+DASK_SCRIPT = os.path.join(BENCH, "peers", "dask_batch.py")
+#: The plotutils per-file Makefile of the issue: `spline | graph -T svg` for each input, run with make -j2.
+PLOTUTILS_MAKEFILE = """MAKEFLAGS += --no-builtin-rules
+SVGS := $(patsubst data/%.csv,out/%.svg,$(wildcard data/*.csv))
+all: $(SVGS)
+out/%.svg: data/%.csv
+\t@mkdir -p $(@D)
+\t{spline} -d 2 -a -s -n {intervals} $< | {graph} -T svg > $@
+"""
+
+
+@dataclass
+class IssueRow:
+    job: str
+    cli: Command | None
+    peer: Command | None = None
+    peer_name: str = ""
+    target: str = "info"  # "ratio<=X", "seconds<=X", "tree<=X" (MB summed over the process group) or "info"
+    why: str = ""  # why a command is missing
+    note: str = ""
+
+
+def readme_stamp_makefile() -> str:
+    """The README's `$?` Makefile (the indented block opening with ``# Makefile:`` that uses ``$?``), as written."""
+    with open(os.path.join(ROOT, "README.md")) as handle:
+        text = handle.read()
+    blocks = re.findall(r"^    # Makefile:.*\n(?:    .*\n)+", text, re.M)
+    [block] = [block for block in blocks if "$?" in block]
+    return "".join(line[4:] + "\n" for line in block.splitlines())
+
+
+def make_folder(name: str, makefile: str) -> str:
+    """bench/out/<name>/ with the Makefile and data/ holding copies of the 1000 small inputs, named .csv."""
+    folder = os.path.join(OUT, name)
+    data = os.path.join(folder, "data")
+    os.makedirs(data, exist_ok=True)
+    with open(os.path.join(folder, "Makefile"), "w") as handle:
+        handle.write(makefile)
+    long_ago = time.time() - 3600
+    for path in small_paths():
+        target = os.path.join(data, os.path.basename(path)[:-4] + ".csv")
+        if not os.path.exists(target):
+            shutil.copyfile(path, target)
+            os.utime(target, (long_ago, long_ago))
+    return folder
+
+
+def make_command(key: str, folder: str, bindir: str, jobs: int | None, touch: str | None = None) -> Command:
+    """``make`` in ``folder`` (a full build: out/ emptied first; or, with ``touch``, after touching that input)."""
+    script = f"make --no-print-directory -s{f' -j{jobs}' if jobs else ''}"
+    if touch:
+        script = f"touch {shlex.quote(touch)} && exec {script}"
+    command = Command(key, ["bash", "-c", script], clean=[] if touch else [os.path.join(folder, "out")],
+                      env={"PATH": f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}", "MAKEFLAGS": None,
+                           "LC_ALL": "C"})
+    command.cwd = folder
+    command.output = os.path.join(folder, "out")
+    return command
+
+
+def issue13_section(args: argparse.Namespace, spline: str | None, why: str) -> tuple[str, list[str]]:
+    """Issue 13's targets side by side: 1M points with --jobs, the formats, start-up, Makefiles, Dask."""
+    runner = Runner(args.memory_limit_mb or None, args.timeout)
+    unset = {"PYTHONDONTWRITEBYTECODE": None}  # the regular install's compiled bytecode is used as it is
+    rows: list[IssueRow] = []
+    notes: list[str] = []
+
+    # 1M points: --jobs 2 and --jobs 1 against plotutils, the formats against CSV (all with --jobs 2).
+    points = SIZES["1m"]
+    source = walk_path("1m")
+
+    def big(key: str, fmt: str, jobs: int) -> Command:
+        command = cli_command(key, source, fmt, points=points)
+        command.argv += ["--jobs", str(jobs)]
+        command.tree, command.env = True, dict(unset)
+        return command
+
+    csv2, csv1 = big("i13-1m-csv-j2", "csv", ISSUE13_JOBS), big("i13-1m-csv-j1", "csv", 1)
+    json2, svg2 = big("i13-1m-json-j2", "json", ISSUE13_JOBS), big("i13-1m-svg-j2", "svg", ISSUE13_JOBS)
+    plotutils = plotutils_command("i13-plotutils-1m", spline, source, points) if spline else None
+    runner.run_group("issue13-1m", [c for c in (csv2, plotutils, csv1, json2, svg2) if c is not None], args.runs)
+    peer_why = "" if plotutils else why
+    rows += [
+        IssueRow(f"1M pts → CSV, --jobs {ISSUE13_JOBS}, full precision", csv2, plotutils, "plotutils spline -P 17",
+                 "ratio<=0.10", peer_why),
+        IssueRow("peak RSS of that run, summed over its processes", csv2, target="tree<=150"),
+        IssueRow("1M pts → CSV, --jobs 1", csv1, plotutils, "plotutils spline -P 17", "info", peer_why),
+        IssueRow(f"1M pts → JSON, --jobs {ISSUE13_JOBS}", json2, csv2, f"CSV --jobs {ISSUE13_JOBS}", "ratio<=1.1"),
+        IssueRow(f"1M pts → SVG polyline, --jobs {ISSUE13_JOBS}", svg2, csv2, f"CSV --jobs {ISSUE13_JOBS}",
+                 "ratio<=1.1"),
+    ]
+
+    # Start-up: a 10-point file, against `python -c "import numpy"` as a user types it (OpenBLAS starts its
+    # threads), and, for information, against numpy with one BLAS thread (what spline-cli itself sets).
+    ten_svg, ten_csv = os.path.join(OUT, "i13-ten.svg"), os.path.join(OUT, "i13-ten.csv")
+    startup = {
+        "svg": Command("i13-ten-svg", [spline_cli(), "convert", rel(ten_point_path()), "-o", rel(ten_svg)],
+                       output=ten_svg, env={**unset, "OPENBLAS_NUM_THREADS": None}),
+        "csv": Command("i13-ten-csv", [spline_cli(), "convert", rel(ten_point_path()), "-o", rel(ten_csv)],
+                       output=ten_csv, env={**unset, "OPENBLAS_NUM_THREADS": None}),
+        "numpy": Command("i13-import-numpy", [sys.executable, "-c", "import numpy"],
+                         env={**unset, "OPENBLAS_NUM_THREADS": None}),
+        "numpy1": Command("i13-import-numpy-1-thread", [sys.executable, "-c", "import numpy"],
+                          env={**unset, "OPENBLAS_NUM_THREADS": "1"}),
+        "click": Command("i13-import-click", [sys.executable, "-c", "import click"], env=dict(unset)),
+        "python": Command("i13-python", [sys.executable, "-c", "pass"], env=dict(unset)),
+    }
+    startup_runs = max(ISSUE13_STARTUP_RUNS, args.small_runs)
+    runner.run_group("issue13-startup", list(startup.values()), startup_runs)
+    numpy_name = 'python -c "import numpy"'
+    rows += [
+        IssueRow("10-point file → SVG (start-up)", startup["svg"], startup["numpy"], numpy_name, "ratio<=1.15"),
+        IssueRow("10-point file → CSV (start-up)", startup["csv"], startup["numpy"], numpy_name, "ratio<=1.05"),
+        IssueRow("10-point file → SVG (start-up)", startup["svg"], startup["numpy1"],
+                 "the same, OPENBLAS_NUM_THREADS=1", "info"),
+        IssueRow("10-point file → CSV (start-up)", startup["csv"], startup["numpy1"],
+                 "the same, OPENBLAS_NUM_THREADS=1", "info"),
+        IssueRow('python -c "import click"', startup["click"], startup["numpy"], numpy_name, "info"),
+        IssueRow('python -c "pass" (the interpreter alone)', startup["python"], startup["numpy"], numpy_name, "info"),
+    ]
+
+    # Makefiles: the README's `$?` Makefile against plotutils' per-file Makefile (make -j2), 1000 x 20 points.
+    bindir = os.path.dirname(spline_cli())
+    readme = make_folder("i13-make-readme", readme_stamp_makefile())
+    first_input = os.path.join("data", "p0000.csv")
+    readme_full = make_command("i13-make-readme-full", readme, bindir, None)
+    readme_touch = make_command("i13-make-readme-touch", readme, bindir, None, touch=first_input)
+    group = [readme_full, readme_touch]
+    plot_full = plot_touch = None
+    graph = shutil.which("graph")
+    make_why = why
+    if spline and graph:
+        text = PLOTUTILS_MAKEFILE.format(spline=spline, graph=graph, intervals=SAMPLES * (SMALL_POINTS - 1))
+        plotutils_make = make_folder("i13-make-plotutils", text)
+        plot_full = make_command("i13-make-plotutils-full", plotutils_make, bindir, 2)
+        plot_touch = make_command("i13-make-plotutils-touch", plotutils_make, bindir, 2, touch=first_input)
+        group += [plot_full, plot_touch]
+    elif spline:
+        make_why = "plotutils' graph is not installed"
+    # the full builds first in every round: a rebuild needs a built folder
+    for round_ in range(args.runs):
+        order = 1 if round_ % 2 == 0 else -1  # spline-cli first, then plotutils first
+        runner.run_group("issue13-make", [c for c in group if c.key.endswith("full")][::order], 1)
+        runner.run_group("issue13-make", [c for c in group if c.key.endswith("touch")][::order], 1)
+    rows += [
+        IssueRow(f"Makefile, full build of {SMALL_FILES} × {SMALL_POINTS}-point files → SVG: the README's `$?` "
+                 "Makefile (one spline-cli --out-dir)", readme_full, plot_full,
+                 "plotutils per-file Makefile (spline | graph -T svg), make -j2", "ratio<=1", "" if plot_full
+                 else make_why),
+        IssueRow("Makefile, rebuild after touching one input (README's `$?` Makefile)", readme_touch, plot_touch,
+                 "the plotutils Makefile, make -j2", "seconds<=0.5", "" if plot_touch else make_why),
+    ]
+
+    # Dask: the same 1000 files through docs/dask_recipe.py on a LocalCluster of two worker processes.
+    import importlib.util
+
+    paths = [rel(path) for path in small_paths()]
+    out_dir = os.path.join(OUT, "i13-out-dir")
+    batch = Command("i13-out-dir", [spline_cli(), "convert", "--out-dir", rel(out_dir), "--to", "svg", "--type",
+                                    "bspline", *paths], clean=[out_dir], env=dict(unset))
+    batch.output = out_dir
+    dask_dir = os.path.join(OUT, "i13-dask")
+    dask_times = os.path.join(OUT, "i13-dask-times.json")
+    if importlib.util.find_spec("distributed") is None:
+        dask = None
+        dask_why = "dask.distributed is not installed (pip install '.[dask]')"
+    else:
+        dask = Command("i13-dask", [sys.executable, rel(DASK_SCRIPT), rel(dask_dir), *paths, "--to", "svg",
+                                    "--type", "bspline", "--workers", "2", "--times", rel(dask_times)],
+                       clean=[dask_dir], env=dict(unset), tree=True)
+        dask.output = dask_dir
+        dask_why = ""
+    inner: list[dict] = []
+    for round_ in range(args.runs):
+        order = 1 if round_ % 2 == 0 else -1
+        runner.run_group("issue13-dask", [c for c in (batch, dask) if c is not None][::order], 1)
+        if dask is not None and os.path.exists(dask_times):
+            import json
+
+            with open(dask_times) as handle:
+                inner.append(json.load(handle))
+            os.remove(dask_times)
+    note = ""
+    if inner:
+        convert = median([item["convert_s"] for item in inner])
+        cluster = median([item["cluster_s"] for item in inner])
+        note = (f"Dask: cluster start {cluster:.2f} s, the map itself {convert:.2f} s (medians), "
+                f"closing the rest; --out-dir {_seconds(batch.median_wall() or 0)} s")
+        notes.append(note + ".")
+    rows.append(IssueRow(f"Dask LocalCluster (2 worker processes), {SMALL_FILES} files → SVG, whole run",
+                         dask, batch, "spline-cli convert --out-dir (2 workers)", "info", dask_why))
+
+    checks = []
+    for row in rows:
+        for command in (row.cli, row.peer):
+            if command is not None and command.checks and command.checks[0] not in checks:
+                checks.append(command.checks[0])
+    notes += [
+        f"Runs: {args.runs} per command, {startup_runs} for the start-up commands, round-robin with the start "
+        "rotating (the Makefile and Dask groups: full builds, then rebuilds, each round); wall = median. MB: "
+        "the largest ru_maxrss (one process); \"tree\": the largest sum of RSS over the command's process "
+        f"group (the workers included), polled from /proc every {TreePoller.POLL_SECONDS * 1000:.0f} ms.",
+        "Start-up commands run with PYTHONDONTWRITEBYTECODE and OPENBLAS_NUM_THREADS unset (spline-cli sets "
+        "OPENBLAS_NUM_THREADS=1 itself before numpy is imported); `make bench` installs spline-cli as a "
+        "regular package (compiled bytecode) in bench/.venv.",
+        "Makefiles: bench/out/i13-make-readme/Makefile is the README's `$?` block as written; "
+        "bench/out/i13-make-plotutils/Makefile runs `spline -d 2 -a -s -n 304 $< | graph -T svg > $@` per "
+        "file; the rebuild touches data/p0000.csv, then runs make.",
+        "Time per group: " + ", ".join(f"{name} {seconds:.0f} s" for name, seconds in runner.elapsed.items()),
+        "Output checks (lines include a CSV header): " + "; ".join(checks),
+    ]
+    return issue13_table(rows), notes
+
+
+def _cells13(command: Command | None, why: str = "") -> tuple[str, str]:
+    if command is None:
+        return (f"skipped: {why}" if why else "—"), "—"
+    if command.failed is not None:
+        run = command.failed
+        return f"FAILED (exit {run.code}): {run.stderr[:100].replace('|', '/')}", f"{run.peak_mb:.0f}"
+    seconds, peak = _cells(command)
+    tree = command.tree_mb()
+    return seconds, peak + (f" (tree {tree:.0f})" if tree is not None else "")
+
+
+def issue13_verdict(row: IssueRow) -> tuple[str, str]:
+    """(measured figure, met) of one row."""
+    cli, peer = row.cli, row.peer
+    if cli is None or cli.failed is not None or not cli.runs:
+        return "—", "n/a (not run)" if row.target == "info" else "NOT MET (not run)"
+    kind, _, value = row.target.partition("<=")
+    if kind == "tree":
+        tree = cli.tree_mb()
+        if tree is None:
+            return "—", "n/a"
+        return f"{tree:.0f} MB", "met" if tree <= float(value) else "NOT MET"
+    if kind == "seconds":
+        wall = cli.median_wall()
+        return f"{wall:.3f} s", "met" if wall <= float(value) else "NOT MET"
+    if peer is None or peer.failed is not None or not peer.runs:
+        return "—", "n/a (peer missing)"
+    ratio = cli.median_wall() / peer.median_wall()
+    if kind == "info":
+        return f"{ratio:.2f}", "—"
+    return f"{ratio:.2f}", "met" if ratio <= float(value) else "NOT MET"
+
+
+def issue13_table(rows: list[IssueRow]) -> str:
+    lines = [
+        "| job | spline-cli s | spline-cli MB | compared with | its s | its MB | measured | target | met |",
+        "|---|---:|---:|---|---:|---:|---:|---|---|",
+    ]
+    for row in rows:
+        cli_s, cli_mb = _cells13(row.cli, row.why if row.cli is None else "")
+        if row.target.startswith("tree"):
+            peer_name, peer_s, peer_mb = "—", "—", "—"
+        else:
+            peer_s, peer_mb = _cells13(row.peer, row.why if row.peer is None else "")
+            peer_name = row.peer_name or "—"
+        measured, met = issue13_verdict(row)
+        kind, _, value = row.target.partition("<=")
+        target = {"ratio": f"ratio ≤ {value}", "seconds": f"≤ {value} s", "tree": f"≤ {value} MB",
+                  "info": "info"}[kind]
+        lines.append(f"| {row.job} | {cli_s} | {cli_mb} | {peer_name} | {peer_s} | {peer_mb} | {measured} | "
+                     f"{target} | {met} |")
+    return "\n".join(lines)
+
+
 # ------------------------------------------------------------------ main
 
 
@@ -997,6 +1343,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
+    # The measured install's bytecode is compiled (pip does it); a child that may not write any
+    # (this machine sets PYTHONDONTWRITEBYTECODE) would not differ, but nothing here should depend on it.
+    os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
     command = " ".join([rel(sys.executable), rel(os.path.abspath(sys.argv[0])), *map(shlex.quote, sys.argv[1:])])
     if args.generate_only:
         generate_inputs(args.groups, args.points)
@@ -1010,7 +1359,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     os.makedirs(OUT, exist_ok=True)
     spline, plotutils_note = None, "not needed by the chosen groups"
-    if args.groups & {"batch", "100k", "1m"}:
+    if args.groups & {"batch", "100k", "1m", "issue13"}:
         spline, plotutils_note = ensure_plotutils(install=not args.no_install)
         if spline is None:
             log(f"plotutils: {plotutils_note}: its columns show 'skipped'")
@@ -1035,8 +1384,9 @@ def main(argv: list[str] | None = None) -> int:
     if "mem10m" in args.groups:
         rows += memory_jobs("10m", 1, runner, {})
     analysis = analysis_section(args) if "analysis" in args.groups else None
+    issue13 = issue13_section(args, spline, why) if "issue13" in args.groups else None
     text, note_lines = None, []
-    if args.groups - {"analysis"}:
+    if args.groups - {"analysis", "issue13"}:
         text = table(rows)
         note_lines = notes(rows, runner, plotutils_note, args)
         print(text)
@@ -1052,9 +1402,18 @@ def main(argv: list[str] | None = None) -> int:
         print()
         for line in analysis[1]:
             print(f"- {line}")
+    if issue13 is not None:
+        if text is not None or analysis is not None:
+            print()
+        print(ISSUE13_HEADING)
+        print()
+        print(issue13[0])
+        print()
+        for line in issue13[1]:
+            print(f"- {line}")
     log(f"total {time.perf_counter() - started:.0f} s")
     if args.write_results:
-        write_results(text, note_lines, command, analysis)
+        write_results(text, note_lines, command, analysis, issue13)
     return 0
 
 
