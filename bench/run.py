@@ -273,6 +273,7 @@ class Run:
     stderr: str = ""
     floor_mb: float = 0.0  # ru_maxrss of `true` started the same way: what any child gets from fork()
     tree_mb: float | None = None  # the largest sum of RSS over the child's process group, polled
+    cpu: float = 0.0  # user + system seconds of the child and the children it waited for
 
 
 @dataclass
@@ -292,6 +293,9 @@ class Command:
     env: dict[str, str | None] = field(default_factory=dict)  # environment changes (None: unset)
     tree: bool = False  # also poll the summed RSS of the child's process group (its workers)
     cwd: str = ROOT
+
+    def median_cpu(self) -> float | None:
+        return median([run.cpu for run in self.runs]) if self.runs else None
 
     def tree_mb(self) -> float | None:
         peaks = [run.tree_mb for run in self.runs if run.tree_mb is not None]
@@ -367,7 +371,8 @@ class Runner:
             message = f"killed by {name}" + (" (timeout)" if wall >= self.timeout else "") + (
                 f": {message}" if message else "")
         return Run(wall, usage.ru_maxrss / 1024, child.returncode, message,
-                   tree_mb=poller.peak / MIB if poller is not None and poller.peak else None)
+                   tree_mb=poller.peak / MIB if poller is not None and poller.peak else None,
+                   cpu=usage.ru_utime + usage.ru_stime)
 
     def run_group(self, name: str, commands: list[Command], runs: int) -> None:
         """``runs`` rounds of every command, the start rotating each round."""
@@ -1032,7 +1037,7 @@ def analysis_table(rows: list[AnalysisRow], baseline: Command, timeout: float) -
 
 ISSUE13_HEADING = "## Issue 13: both cores, every format as fast as CSV, start-up, Makefiles, Dask"
 ISSUE13_JOBS = 2  # --jobs of the 1M conversions: both cores of the reference machine
-ISSUE13_STARTUP_RUNS = 21  # at least 20 interleaved runs of each start-up command
+ISSUE13_STARTUP_RUNS = 31  # at least 20 interleaved runs of each start-up command
 DASK_SCRIPT = os.path.join(BENCH, "peers", "dask_batch.py")
 #: The plotutils per-file Makefile of the issue: `spline | graph -T svg` for each input, run with make -j2.
 PLOTUTILS_MAKEFILE = """MAKEFLAGS += --no-builtin-rules
@@ -1052,7 +1057,7 @@ class IssueRow:
     peer_name: str = ""
     target: str = "info"  # "ratio<=X", "seconds<=X", "tree<=X" (MB summed over the process group) or "info"
     why: str = ""  # why a command is missing
-    note: str = ""
+    cpu: bool = False  # also show the ratio of CPU times (start-up: less moved by the machine's load)
 
 
 def readme_stamp_makefile() -> str:
@@ -1144,14 +1149,17 @@ def issue13_section(args: argparse.Namespace, spline: str | None, why: str) -> t
     runner.run_group("issue13-startup", list(startup.values()), startup_runs)
     numpy_name = 'python -c "import numpy"'
     rows += [
-        IssueRow("10-point file → SVG (start-up)", startup["svg"], startup["numpy"], numpy_name, "ratio<=1.15"),
-        IssueRow("10-point file → CSV (start-up)", startup["csv"], startup["numpy"], numpy_name, "ratio<=1.05"),
+        IssueRow("10-point file → SVG (start-up)", startup["svg"], startup["numpy"], numpy_name, "ratio<=1.15",
+                 cpu=True),
+        IssueRow("10-point file → CSV (start-up)", startup["csv"], startup["numpy"], numpy_name, "ratio<=1.05",
+                 cpu=True),
         IssueRow("10-point file → SVG (start-up)", startup["svg"], startup["numpy1"],
-                 "the same, OPENBLAS_NUM_THREADS=1", "info"),
+                 "the same, OPENBLAS_NUM_THREADS=1", "info", cpu=True),
         IssueRow("10-point file → CSV (start-up)", startup["csv"], startup["numpy1"],
-                 "the same, OPENBLAS_NUM_THREADS=1", "info"),
-        IssueRow('python -c "import click"', startup["click"], startup["numpy"], numpy_name, "info"),
-        IssueRow('python -c "pass" (the interpreter alone)', startup["python"], startup["numpy"], numpy_name, "info"),
+                 "the same, OPENBLAS_NUM_THREADS=1", "info", cpu=True),
+        IssueRow('python -c "import click"', startup["click"], startup["numpy"], numpy_name, "info", cpu=True),
+        IssueRow('python -c "pass" (the interpreter alone)', startup["python"], startup["numpy"], numpy_name, "info",
+                 cpu=True),
     ]
 
     # Makefiles: the README's `$?` Makefile against plotutils' per-file Makefile (make -j2), 1000 x 20 points.
@@ -1230,9 +1238,16 @@ def issue13_section(args: argparse.Namespace, spline: str | None, why: str) -> t
         for command in (row.cli, row.peer):
             if command is not None and command.checks and command.checks[0] not in checks:
                 checks.append(command.checks[0])
+    single_jobs = subprocess.run([spline_cli(), "convert", "--help"], capture_output=True, text=True).stdout
+    if "With --out-dir" in single_jobs:
+        notes.append("This build's --jobs applies to --out-dir batches only: a single conversion ignores it, so "
+                     "the --jobs 2 and --jobs 1 rows are the same one-core run (the rows stay, for a build whose "
+                     "--jobs spreads one conversion over the cores).")
     notes += [
         f"Runs: {args.runs} per command, {startup_runs} for the start-up commands, round-robin with the start "
-        "rotating (the Makefile and Dask groups: full builds, then rebuilds, each round); wall = median. MB: "
+        "rotating (the Makefile and Dask groups: full builds, then rebuilds, each round); wall = median; "
+        "(CPU x): the ratio of median user + system times, less moved than wall time by the load of a shared "
+        "machine (the verdict is on wall time). MB: "
         "the largest ru_maxrss (one process); \"tree\": the largest sum of RSS over the command's process "
         f"group (the workers included), polled from /proc every {TreePoller.POLL_SECONDS * 1000:.0f} ms.",
         "Start-up commands run with PYTHONDONTWRITEBYTECODE and OPENBLAS_NUM_THREADS unset (spline-cli sets "
@@ -1275,9 +1290,12 @@ def issue13_verdict(row: IssueRow) -> tuple[str, str]:
     if peer is None or peer.failed is not None or not peer.runs:
         return "—", "n/a (peer missing)"
     ratio = cli.median_wall() / peer.median_wall()
+    text = f"{ratio:.2f}"
+    if row.cpu and peer.median_cpu():
+        text += f" (CPU {cli.median_cpu() / peer.median_cpu():.2f})"
     if kind == "info":
-        return f"{ratio:.2f}", "—"
-    return f"{ratio:.2f}", "met" if ratio <= float(value) else "NOT MET"
+        return text, "—"
+    return text, "met" if ratio <= float(value) else "NOT MET"
 
 
 def issue13_table(rows: list[IssueRow]) -> str:
