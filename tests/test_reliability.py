@@ -392,7 +392,7 @@ def test_a_directory_that_refuses_new_files_is_a_clear_error(workdir, monkeypatc
     def refused(*args, **kwargs):
         raise PermissionError(errno.EACCES, "Permission denied")
 
-    monkeypatch.setattr(output.tempfile, "mkstemp", refused)
+    monkeypatch.setattr(output, "_create_temporary", refused)  # where the temporary file is created
     result = invoke("convert", "-o", "out.csv", stdin="0 0\n1 1\n")
     assert result.exit_code == 1
     assert result.stderr == "spline-cli: error: cannot write out.csv: Permission denied\n"

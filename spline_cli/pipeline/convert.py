@@ -268,34 +268,42 @@ def _locate(curve: ControlCurve, context: str, factory):
 
 
 def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, options: ConvertOptions) -> None:
-    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with the options' precision.
-
-    Each writer is imported when its format is written: a small CSV
-    conversion does not pay for svgwrite nor the SVG writer's set-up."""
+    """Write the sampled curves in format ``fmt`` (csv, json, svg or png) with the options' precision."""
     if fmt in DRAWING_FORMATS:
         if options.fields is not None:
             raise ValueError("--fields applies to CSV and JSON output")
         from dataclasses import replace
 
-        svg_options = replace(options.svg, precision=options.precision)
-        if fmt == "png":
-            from spline_cli.writers.png import write_png
-
-            write_png(stream, sampled, svg_options)
-        else:
-            from spline_cli.writers.svg import write_svg
-
-            write_svg(stream, sampled, svg_options)
-    elif fmt == "csv":
-        from spline_cli.writers.csv import write_csv
-
-        write_csv(stream, sampled, options.precision, options.fields)
-    elif fmt == "json":
-        from spline_cli.writers.json import write_json
-
-        write_json(stream, sampled, options.precision, options.fields)
+        writer(fmt)(stream, sampled, replace(options.svg, precision=options.precision))
+    elif fmt in ("csv", "json"):
+        writer(fmt)(stream, sampled, options.precision, options.fields)
     else:
         raise ValueError(f"unknown output format {shortened(fmt)}")
+
+
+def writer(fmt: str) -> Callable[..., None]:
+    """The writing function of output format ``fmt``, its module imported
+    on first use: a small CSV conversion does not pay for the SVG writer's
+    set-up.  ``convert`` asks for it before it opens the output, as the
+    module imports did at start-up before: a stopping signal that arrives
+    while an extension module (orjson) initialises crashes the process."""
+    if fmt == "png":
+        from spline_cli.writers.png import write_png
+
+        return write_png
+    if fmt == "svg":
+        from spline_cli.writers.svg import write_svg
+
+        return write_svg
+    if fmt == "csv":
+        from spline_cli.writers.csv import write_csv
+
+        return write_csv
+    if fmt == "json":
+        from spline_cli.writers.json import write_json
+
+        return write_json
+    raise ValueError(f"unknown output format {shortened(fmt)}")
 
 
 def read_all(
@@ -325,6 +333,7 @@ def convert(
 
     from spline_cli.writers.atomic import atomic_output
 
+    writer(fmt)  # imported now, before any output file is open (see writer)
     progress.phase(describe_inputs(inputs))
     with _collector_paused():
         curves = read_all(inputs, input_format, options, warn)
