@@ -14,15 +14,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
-#: Loaded by no CSV-to-CSV conversion: the other formats' readers and writers, XML,
-#: tempfile (with shutil, random and the compression modules behind it).
-NOT_FOR_CSV = ("svgwrite", "xml.dom.minidom", "xml.etree.ElementTree", "defusedxml", "tempfile", "shutil",
+#: Loaded by no CSV-to-CSV conversion: the other formats' readers and writers, svgwrite and
+#: its pretty-printer, tempfile (with shutil, random and the compression modules behind it).
+NOT_FOR_CSV = ("svgwrite", "xml.dom.minidom", "defusedxml", "tempfile", "shutil",
                "spline_cli.readers.jsonin", "spline_cli.readers.shapes", "spline_cli.readers.svgdrawing",
                "spline_cli.writers.svg", "spline_cli.writers.json", "spline_cli.writers.overlays",
                "spline_cli.analysis.info", "spline_cli.analysis.diff")
-#: Loaded by no CSV-to-SVG conversion: the document is written without an XML library.
-NOT_FOR_SVG = ("svgwrite", "xml.dom.minidom", "xml.etree.ElementTree", "defusedxml",
-               "spline_cli.readers.jsonin", "spline_cli.readers.shapes",
+#: Loaded by no CSV-to-SVG conversion.
+NOT_FOR_SVG = ("defusedxml", "spline_cli.readers.jsonin", "spline_cli.readers.shapes",
                "spline_cli.readers.svgdrawing", "spline_cli.writers.json", "spline_cli.writers.csv",
                "spline_cli.analysis.info", "spline_cli.analysis.diff")
 
@@ -96,9 +95,9 @@ def test_atomic_temporary_names_are_the_swept_pattern(tmp_path: Path) -> None:
 
 
 def test_threads_writing_their_first_svgs_at_once_all_succeed(tmp_path: Path) -> None:
-    """Threads starting together on their first SVGs (a Dask worker's, a
-    thread pool's) each get whole modules, never a half-imported one
-    (svgwrite's import, with its stand-ins, once broke exactly so)."""
+    """svgwrite is imported on the first SVG, with stand-ins for the parts
+    it does not need: threads starting together (a Dask worker's, a
+    thread pool's) each get the whole module, never a half-imported one."""
     code = (
         "import io, sys, threading\n"
         "import spline_cli\n"

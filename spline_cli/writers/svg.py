@@ -3,9 +3,9 @@ document, one <polyline> (or exact Bézier <path>) per curve, with optional
 overlays.
 
 The point lists are formatted once into a spool while the view is measured
-from the same numbers; a small element tree (_Element) is then built around
+from the same numbers; svgwrite then builds the document around
 placeholders, and the point lists are copied into them as it is written,
-never held in the tree.  write_svg goes through these steps:
+never held in svgwrite's element tree.  write_svg goes through these steps:
 
     _format_points   every point list into the spool, the view's bounds taken
     _fit_view        the view box, its pixel size and the unit of line widths
@@ -20,7 +20,10 @@ never held in the tree.  write_svg goes through these steps:
 
 from __future__ import annotations
 
+import functools
+import io
 import re
+import threading
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from typing import Any, BinaryIO
@@ -378,53 +381,92 @@ def _widen_to_aspect(view: tuple[float, ...], aspect: float) -> tuple[float, ...
 # ---------------------------------------------------------------- document
 
 
-class _Element:
-    """One element of the document: its name, attributes (keyword spelling:
-    a trailing ``_`` dropped, inner ``_`` for ``-``: ``class_``,
-    ``stroke_width``), children, and a text (a <title>'s)."""
-
-    __slots__ = ("name", "attributes", "children", "text")
-
-    def __init__(self, name: str, text: str | None = None, **attributes: str) -> None:
-        self.name = name
-        self.text = text
-        self.children: list[_Element] = []
-        self.attributes = {key.rstrip("_").replace("_", "-"): value for key, value in attributes.items()}
-
-    def add(self, child: _Element) -> _Element:
-        self.children.append(child)
-        return child
+def _no_network(*args: Any, **kwargs: Any) -> None:
+    raise OSError("spline-cli does not fetch anything from the network")
 
 
-#: The root's namespace declarations, written before its other attributes.
-NAMESPACES = {"xmlns": "http://www.w3.org/2000/svg", "xmlns:ev": "http://www.w3.org/2001/xml-events",
-              "xmlns:xlink": "http://www.w3.org/1999/xlink"}
-#: XML's escapes for text and attribute values: & < >, the double quote around attributes, and
-#: CR as a character reference (a raw one reads back as LF, by XML's end-of-line rule).
-_ESCAPES = str.maketrans({"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "\r": "&#13;"})
+def _validation_only(*args: Any, **kwargs: Any) -> bool:
+    raise RuntimeError("svgwrite's debug validation is not used by spline-cli")
 
 
-def _serialize(element: _Element, indent: str, out: list[str]) -> None:
-    """The element and its children as indented lines, one space a level.
+#: Held while svgwrite is imported: another thread must not take the half-imported module from sys.modules.
+_SVGWRITE_IMPORT = threading.Lock()
 
-    The layout is the one this writer has always produced (svgwrite's
-    pretty printing, and so every golden file): a namespace declaration
-    first, then attributes sorted by name, empty ones left out; an element
-    with only a text on one line; an empty element self-closed."""
-    attributes = sorted((name, value) for name, value in element.attributes.items() if value)
-    if element.name == "svg":
-        attributes = list(NAMESPACES.items()) + attributes
-    out.append(f"{indent}<{element.name}")
-    out.extend(f' {name}="{value.translate(_ESCAPES)}"' for name, value in attributes)
-    if element.children:
-        out.append(">\n")
-        for child in element.children:
-            _serialize(child, indent + " ", out)
-        out.append(f"{indent}</{element.name}>\n")
-    elif element.text:
-        out.append(f">{element.text.translate(_ESCAPES)}</{element.name}>\n")
-    else:
-        out.append("/>\n")
+
+def import_svgwrite():
+    """Import svgwrite without the parts of its start-up spline-cli never uses.
+
+    svgwrite imports urllib.request (and http, email, ...) only to embed web
+    fonts, and compiles the regular expressions of svgwrite.data.svgparser
+    only for its debug-mode validation; together they are most of its
+    import time.  Stand-ins are seen while svgwrite is imported: their
+    functions refuse, which also guarantees that writing SVG cannot touch the
+    network.  Drawings are made with ``debug=False``, so svgwrite never calls
+    the validators.  Threads drawing their first SVGs at once wait for one
+    import (the stand-ins are process-wide while it runs).
+    """
+    import sys
+
+    with _SVGWRITE_IMPORT:
+        if "svgwrite" in sys.modules:
+            return sys.modules["svgwrite"]
+        return _import_with_stand_ins()
+
+
+def _import_with_stand_ins():
+    """svgwrite imported with the stand-ins in sys.modules (see import_svgwrite)."""
+    import sys
+    import types
+
+    network = types.ModuleType("urllib.request")
+    network.urlopen = _no_network
+    parser = types.ModuleType("svgwrite.data.svgparser")
+    for name in ("is_valid_transferlist", "is_valid_pathdata", "is_valid_animation_timing"):
+        setattr(parser, name, _validation_only)
+    stand_ins = {"urllib.request": network, "svgwrite.data.svgparser": parser}
+    stand_ins = {name: module for name, module in stand_ins.items() if name not in sys.modules}
+    sys.modules.update(stand_ins)
+    try:
+        import svgwrite
+    finally:
+        for name, module in stand_ins.items():
+            if sys.modules.get(name) is module:
+                del sys.modules[name]
+    return svgwrite
+
+
+@functools.cache
+def _streamed_elements() -> tuple[type, type]:
+    """svgwrite's Polyline and Path with their point data filled in while
+    the document is written (the classes need svgwrite, imported late)."""
+    import_svgwrite()
+    from svgwrite.base import BaseElement
+    from svgwrite.path import Path
+    from svgwrite.shapes import Polyline
+
+    class StreamedPolyline(Polyline):
+        """A polyline whose points attribute is a placeholder."""
+
+        def __init__(self, token: str, **extra: Any) -> None:
+            super().__init__(points=[], **extra)
+            self.token = token
+
+        def get_xml(self):
+            self.attribs["points"] = self.token
+            return BaseElement.get_xml(self)
+
+    class StreamedPath(Path):
+        """A path whose d attribute holds placeholders."""
+
+        def __init__(self, data: str, **extra: Any) -> None:
+            super().__init__(debug=False, **extra)  # svgwrite's path data checker is not loaded
+            self.data = data
+
+        def get_xml(self):
+            self.attribs["d"] = self.data
+            return BaseElement.get_xml(self)
+
+    return StreamedPolyline, StreamedPath
 
 
 class _Placeholders:
@@ -437,6 +479,8 @@ class _Placeholders:
             marker += "@"
         self.marker = marker
         self.lists: dict[str, int] = {}  # token -> point list in the spool
+        #: A CR in a title, written as &#13;: a raw one reads back as LF (XML's end-of-line rule).
+        self.carriage_return = f"{marker}CR{marker}"
 
     def token(self, name: str, index: int) -> str:
         """The placeholder of point list ``index``, written next in the document."""
@@ -445,28 +489,29 @@ class _Placeholders:
         return token
 
 
-def _skeleton(view: _View, options: SvgOptions, y_up: bool) -> tuple[_Element, _Element]:
-    """(the document, the group the layers go into): the root with its
+def _skeleton(view: _View, options: SvgOptions, y_up: bool) -> tuple[Any, Any]:
+    """(the drawing, the group the layers go into): the document with its
     size and viewBox, the background, and the y-up flip."""
+    svgwrite = import_svgwrite()
     fmt = format_number
-    drawing = _Element("svg", baseProfile="full", version="1.1", width=f"{view.width}px",
-                       height=f"{view.height}px", viewBox=" ".join(fmt(value) for value in view.box))
-    drawing.add(_Element("defs"))
+    drawing = svgwrite.Drawing(size=(f"{view.width}px", f"{view.height}px"), profile="full", debug=False)
+    drawing.attribs["viewBox"] = " ".join(fmt(value) for value in view.box)
     if options.background is not None:  # a colors.parse_color spelling: safe in an attribute
         x, y, width, height = view.box
-        drawing.add(_Element("rect", class_="background", fill=options.background, x=fmt(x), y=fmt(y),
-                             width=fmt(width), height=fmt(height)))
+        drawing.add(drawing.rect(insert=(fmt(x), fmt(y)), size=(fmt(width), fmt(height)),
+                                 class_="background", fill=options.background))
     root = drawing
     if y_up:
-        root = drawing.add(_Element("g", transform=f"matrix(1 0 0 -1 0 {fmt(view.flip)})"))
+        root = drawing.g(transform=f"matrix(1 0 0 -1 0 {fmt(view.flip)})")
+        drawing.add(root)
     return drawing, root
 
 
-def _write_document(stream: BinaryIO, drawing: _Element, slots: _Placeholders, text: _PointText) -> None:
+def _write_document(stream: BinaryIO, drawing: Any, slots: _Placeholders, text: _PointText) -> None:
     """The document, each placeholder replaced by its point list."""
-    lines = ['<?xml version="1.0" encoding="utf-8" ?>\n']
-    _serialize(drawing, "", lines)
-    document = "".join(lines)
+    buffer = io.StringIO()
+    drawing.write(buffer, pretty=True, indent=1)
+    document = buffer.getvalue().replace(slots.carriage_return, "&#13;")
     position = 0
     for token, index in slots.lists.items():
         at = document.index(token, position)
@@ -474,90 +519,92 @@ def _write_document(stream: BinaryIO, drawing: _Element, slots: _Placeholders, t
         text.copy(index, stream)
         position = at + len(token)
     stream.write(document[position:].encode())
+    if not document.endswith("\n"):
+        stream.write(b"\n")
 
 
 # ---------------------------------------------------------------- layers
 
 
-def _add_comb(drawing: _Element, root: _Element, combs: list[tuple[int, int]], slots: _Placeholders,
-              view: _View) -> None:
+def _add_comb(drawing: Any, root: Any, combs: list[tuple[int, int]], slots: _Placeholders, view: _View) -> None:
     """The curvature combs: thin grey teeth, then the purple line of their tips."""
-    group = root.add(_Element("g", class_="curvature", fill="none", stroke_linejoin="round"))
+    polyline, _ = _streamed_elements()
+    group = root.add(drawing.g(class_="curvature", fill="none", stroke_linejoin="round"))
     for index, (teeth, tips) in enumerate(combs):
         for name, points, width_factor in (("teeth", teeth, 0.25), ("tips", tips, 0.5)):
-            group.add(_Element("polyline", points=slots.token(f"comb-{name}-{index}", points), class_=f"comb-{name}",
+            group.add(polyline(slots.token(f"comb-{name}-{index}", points), class_=f"comb-{name}",
                                stroke="#b0b0b0" if name == "teeth" else "#7a52a3",
                                stroke_width=format_number(view.stroke * width_factor)))
 
 
-def _add_curves(drawing: _Element, root: _Element, curves: list[SampledCurve], points: list[int | tuple[int, int]],
+def _add_curves(drawing: Any, root: Any, curves: list[SampledCurve], points: list[int | tuple[int, int]],
                 slots: _Placeholders, view: _View, options: SvgOptions) -> None:
     """One element per curve, titled with its label: a polyline of its
     samples, or a path of its Bézier segments."""
+    polyline, path = _streamed_elements()
     width = format_number(options.stroke_width if options.stroke_width is not None else view.stroke)
-    layer = root.add(_Element("g", class_="curves", fill="none", stroke_linejoin="round"))
+    layer = root.add(drawing.g(class_="curves", fill="none", stroke_linejoin="round"))
     for index, (curve, where) in enumerate(zip(curves, points, strict=True)):
         colour = options.stroke or PALETTE[index % len(PALETTE)]
         if isinstance(where, tuple):
             start, bezier = where
             data = f"M{slots.token(f'start-{index}', start)} C{slots.token(f'bezier-{index}', bezier)}"
-            element = _Element("path", d=data, class_="curve", stroke=colour, stroke_width=width)
+            element = path(data, class_="curve", stroke=colour, stroke_width=width)
         else:
-            element = _Element("polyline", points=slots.token(f"points-{index}", where), class_="curve",
-                               stroke=colour, stroke_width=width)
-        element.add(_Element("title", NOT_XML.sub("\ufffd", str(curve.label))))
+            element = polyline(slots.token(f"points-{index}", where), class_="curve", stroke=colour,
+                               stroke_width=width)
+        element.set_desc(title=NOT_XML.sub("\ufffd", str(curve.label)).replace("\r", slots.carriage_return))
         layer.add(element)
 
 
-def _add_control_polygon(drawing: _Element, root: _Element, curves: list[SampledCurve], controls: list[int],
+def _add_control_polygon(drawing: Any, root: Any, curves: list[SampledCurve], controls: list[int],
                          slots: _Placeholders, view: _View) -> None:
     """The control polygon of every curve, dashed (a closed curve's is a <polygon>)."""
+    polyline, _ = _streamed_elements()
     fmt, stroke = format_number, view.stroke
-    group = root.add(_Element("g", class_="control-polygon", fill="none", stroke="#888888",
-                              stroke_width=fmt(stroke / 2), stroke_dasharray=f"{fmt(stroke * 4)} {fmt(stroke * 2)}"))
+    group = root.add(drawing.g(class_="control-polygon", fill="none", stroke="#888888", stroke_width=fmt(stroke / 2),
+                               stroke_dasharray=f"{fmt(stroke * 4)} {fmt(stroke * 2)}"))
     for index, curve in enumerate(curves):
-        group.add(_Element("polygon" if curve.closed else "polyline",
-                           points=slots.token(f"control-{index}", controls[index])))
+        element = polyline(slots.token(f"control-{index}", controls[index]))
+        if curve.closed:
+            element.elementname = "polygon"
+        group.add(element)
 
 
-def _add_control_points(drawing: _Element, root: _Element, curves: list[SampledCurve], view: _View,
+def _add_control_points(drawing: Any, root: Any, curves: list[SampledCurve], view: _View,
                         precision: int | None) -> None:
     """A dot on every control point."""
-    group = root.add(_Element("g", class_="control-points", fill="#444444"))
+    group = root.add(drawing.g(class_="control-points", fill="#444444"))
     radius = format_number(view.stroke * 2)
     for curve in curves:
         for x, y in view.written(np.asarray(curve.control)[:, :2], precision):
-            group.add(_Element("circle", cx=format_number(x), cy=format_number(y), r=radius))
+            group.add(drawing.circle(center=(format_number(x), format_number(y)), r=radius))
 
 
-def _add_joints(drawing: _Element, root: _Element, curves: list[SampledCurve], view: _View,
-                precision: int | None) -> None:
+def _add_joints(drawing: Any, root: Any, curves: list[SampledCurve], view: _View, precision: int | None) -> None:
     """A small square at every joint (segment boundary) of every curve."""
     stroke = view.stroke
-    group = root.add(_Element("g", class_="joints", fill="none", stroke="#333333",
-                              stroke_width=format_number(stroke / 2)))
+    group = root.add(drawing.g(class_="joints", fill="none", stroke="#333333", stroke_width=format_number(stroke / 2)))
     half = stroke * 2.5
-    side = format_number(2 * half)
+    size = (format_number(2 * half), format_number(2 * half))
     for curve in curves:
         if curve.plan is None:
             continue
         for positions, _ in overlays.joints(curve.plan):
             for x, y in view.written(positions[:, :2], precision):
-                group.add(_Element("rect", x=format_number(x - half), y=format_number(y - half), width=side,
-                                   height=side))
+                group.add(drawing.rect(insert=(format_number(x - half), format_number(y - half)), size=size))
 
 
-def _add_tangents(drawing: _Element, root: _Element, curves: list[SampledCurve], view: _View,
-                  precision: int | None) -> None:
+def _add_tangents(drawing: Any, root: Any, curves: list[SampledCurve], view: _View, precision: int | None) -> None:
     """An arrow from every joint along its tangent (overlays.joints), with an
     arrowhead marker."""
     stroke = view.stroke
-    arrow = _Element("marker", id="tangent-arrow", refX="9", refY="5", markerWidth="8", markerHeight="8",
-                     orient="auto", viewBox="0 0 10 10", markerUnits="strokeWidth")
-    arrow.add(_Element("path", d="M0,0 L10,5 L0,10 z", fill="#e07000"))
-    drawing.children[0].add(arrow)  # <defs>
-    group = root.add(_Element("g", class_="tangents", fill="none", stroke="#e07000",
-                              stroke_width=format_number(stroke / 2)))
+    arrow = drawing.marker(id_="tangent-arrow", insert=(9, 5), size=(8, 8), orient="auto",
+                           viewBox="0 0 10 10", markerUnits="strokeWidth")
+    arrow.add(drawing.path(d="M0,0 L10,5 L0,10 z", fill="#e07000"))
+    drawing.defs.add(arrow)
+    group = root.add(drawing.g(class_="tangents", fill="none", stroke="#e07000",
+                               stroke_width=format_number(stroke / 2)))
     for curve in curves:
         if curve.plan is None:
             continue
@@ -565,5 +612,5 @@ def _add_tangents(drawing: _Element, root: _Element, curves: list[SampledCurve],
             starts = view.written(positions[:, :2], precision)
             ends = view.written(positions[:, :2] + tangents[:, :2], precision)
             for (x, y), (ex, ey) in zip(starts, ends, strict=True):
-                group.add(_Element("line", x1=format_number(x), y1=format_number(y), x2=format_number(ex),
-                                   y2=format_number(ey), marker_end="url(#tangent-arrow)"))
+                group.add(drawing.line(start=(format_number(x), format_number(y)),
+                                       end=(format_number(ex), format_number(ey)), marker_end=arrow.get_funciri()))
