@@ -24,9 +24,9 @@ $(TEST_STAMP): $(STAMP)
 demo: $(STAMP)
 	$(BIN)/python samples/run_cases.py build
 
-## test: the whole test suite
+## test: the whole test suite, spread over the cores there are (pytest-xdist)
 test: $(TEST_STAMP)
-	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q
+	OPENBLAS_NUM_THREADS=1 $(BIN)/python -m pytest -q -n auto
 
 ## fuzz: the property tests of issue 4 with many random examples (SPLINE_FUZZ_EXAMPLES each, default 5000)
 fuzz: $(TEST_STAMP)
@@ -55,6 +55,14 @@ lint: $(TEST_STAMP)
 .PHONY: gallery
 gallery: $(TEST_STAMP)
 	$(BIN)/python docs/make_gallery.py docs
+
+## fit-pictures: the two pictures of spline-cli fit in docs/fit/ (input points, fitted pieces, joints)
+.PHONY: fit-pictures
+fit-pictures: $(TEST_STAMP)
+	$(BIN)/spline-cli fit samples/gps-track.csv --tolerance 3 --draw-input --show points,joints --svg-style path \
+	    --width 800 --background white -o docs/fit/gps-track.png
+	$(BIN)/spline-cli fit samples/hand-drawn.svg --tolerance 1 --draw-input --show points,joints --svg-style path \
+	    --width 800 --background white -o docs/fit/hand-drawn.png
 
 ## dist: build the sdist and the wheel into dist/ (python -m build) and check them (twine check)
 DEV_STAMP := $(VENV)/.installed-dev
