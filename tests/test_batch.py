@@ -163,6 +163,26 @@ def test_workers_that_cannot_start_are_an_internal_error_not_an_endless_restart(
     assert os.listdir(tmp_path / "out") == []
 
 
+def test_a_batch_of_one_file_starts_no_worker(tmp_path):
+    """A Makefile's rebuild after one touch hands one file to --out-dir: it is
+    converted in the batch's own process (no pool, no multiprocessing), to
+    the bytes a plain conversion writes, and its data error is the usual one."""
+    points_file(tmp_path / "a.txt", 30)
+    (tmp_path / "bad.txt").write_text("0 0\n1 x\n")
+    probe = ("import runpy, sys; sys.argv = ['spline-cli', *sys.argv[1:]];"
+             "import atexit; atexit.register(lambda: sys.stderr.write("
+             "'multiprocessing loaded\\n' if 'multiprocessing' in sys.modules else ''));"
+             "runpy.run_module('spline_cli', run_name='__main__')")
+    for name, code in (("a.txt", 0), ("bad.txt", 1)):
+        result = subprocess.run([sys.executable, "-c", probe, "convert", "--out-dir", "out", name], cwd=tmp_path,
+                                capture_output=True, text=True, timeout=60, check=False)
+        assert result.returncode == code, result.stderr
+        assert "multiprocessing loaded" not in result.stderr
+    assert result.stderr == "spline-cli: error: bad.txt:2:2: not a number: 'x'\n"
+    assert os.listdir(tmp_path / "out") == ["a.csv"]
+    assert (tmp_path / "out" / "a.csv").read_bytes() == converted_alone(tmp_path / "a.txt")
+
+
 # ---------------------------------------------------------------- workers die with the parent
 
 

@@ -108,7 +108,7 @@ def convert_batch(
     """Convert each (input, output) pair; yields (input, failure or None,
     warnings) in input order.  The files are converted in ``jobs`` worker
     processes (at least one, at most one per file), one file at a time
-    each.  No file stops the others, not even one that kills its worker:
+    each; a batch of one file is converted in this process.  No file stops the others, not even one that kills its worker:
     its failure is yielded and the batch goes on.  ``progress`` counts the files done; ``stderr``
     hears whatever a worker writes on its standard error, a line at a time
     (Python's warnings, a crash's report; default: this process's stderr).
@@ -127,6 +127,10 @@ def convert_batch(
     # /dev/stdout in the folder) is written here, in its turn: the workers do
     # not hold the caller's streams.
     here = {index for index, (_, target, *_) in enumerate(work) if open_descriptor(target) is not None}
+    if len(work) - len(here) == 1:
+        # one file to convert: no other file to keep going, so no worker is
+        # started for it (a Makefile's rebuild after one touch pays no pool)
+        here = set(range(len(work)))
     elsewhere = len(work) - len(here)
     pool = _Pool(max(1, min(jobs, elsewhere)), (input_format, fmt, options), stderr or _to_stderr) \
         if elsewhere else None
