@@ -13,10 +13,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+import distributed  # in the test extra: a missing dask fails here, it is not skipped
 import numpy as np
 import pytest
-
-distributed = pytest.importorskip("distributed")
 
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLES = ROOT / "samples"
