@@ -38,10 +38,7 @@ from spline_cli.sampling.uniform import (
     indexed_blocks,
     sample_blocks,
 )
-from spline_cli.writers.csv import write_csv
-from spline_cli.writers.json import write_json
 from spline_cli.writers.sampled import SampledCurve, SampledRun, SvgOptions, mixed_orientations
-from spline_cli.writers.svg import write_svg
 
 #: Refuse to sample more than this per curve unless asked to (--max-samples):
 #: the output streams in flat memory, but a billion rows fill a disk.
@@ -397,17 +394,38 @@ def write_sampled(stream: BinaryIO, sampled: list[SampledCurve], fmt: str, optio
 
         svg_options = replace(options.svg, precision=options.precision)
         if fmt == "png":
-            from spline_cli.writers.png import write_png
-
-            write_png(stream, sampled, svg_options)
+            writer(fmt)(stream, sampled, svg_options)
         else:
-            write_svg(stream, sampled, svg_options, texts)
-    elif fmt == "csv":
-        write_csv(stream, sampled, options.precision, options.fields, texts)
-    elif fmt == "json":
-        write_json(stream, sampled, options.precision, options.fields, texts)
+            writer(fmt)(stream, sampled, svg_options, texts)
+    elif fmt in ("csv", "json"):
+        writer(fmt)(stream, sampled, options.precision, options.fields, texts)
     else:
         raise ValueError(f"unknown output format {shortened(fmt)}")
+
+
+def writer(fmt: str) -> Callable[..., None]:
+    """The writing function of output format ``fmt``, its module imported
+    on first use: a small CSV conversion does not pay for the SVG writer's
+    set-up.  ``convert`` asks for it before it opens the output, as the
+    module imports did at start-up before: a stopping signal that arrives
+    while an extension module (orjson) initialises crashes the process."""
+    if fmt == "png":
+        from spline_cli.writers.png import write_png
+
+        return write_png
+    if fmt == "svg":
+        from spline_cli.writers.svg import write_svg
+
+        return write_svg
+    if fmt == "csv":
+        from spline_cli.writers.csv import write_csv
+
+        return write_csv
+    if fmt == "json":
+        from spline_cli.writers.json import write_json
+
+        return write_json
+    raise ValueError(f"unknown output format {shortened(fmt)}")
 
 
 def read_all(
@@ -438,6 +456,7 @@ def convert(
 
     from spline_cli.writers.atomic import atomic_output
 
+    writer(fmt)  # imported now, before any output file is open (see writer)
     progress.phase(describe_inputs(inputs))
     with _collector_paused():
         curves = read_all(inputs, input_format, options, warn)
