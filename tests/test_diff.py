@@ -551,3 +551,17 @@ def test_a_closed_standard_output_matters_only_when_there_is_a_report(tmp_path, 
     different = closed(expected, actual)
     assert (different.returncode, different.stderr) == (1, b"spline-cli: error: cannot write to standard output:"
                                                             b" it is closed\n")
+
+
+def test_a_deviation_beyond_double_range_is_shown_exactly_and_is_the_largest(tmp_path):
+    """1.7e308 against -1.7e308 differ by 3.4e308, which no double holds:
+    the report shows it (not inf), and it outranks every finite deviation
+    in the same file, also a second overflowing one that is smaller."""
+    expected = write(tmp_path / "expected.csv", "x,y\n1.7e308,0\n1,1\n1e308,2\n")
+    actual = write(tmp_path / "actual.csv", "x,y\n-1.7e308,0\n1e308,1\n-1e308,2\n")
+    lines = diff(expected, actual, code=1).stdout.splitlines()
+    assert lines[1].endswith("expected 1.7e+308, actual -1.7e+308 (deviation 3.4e+308)")
+    assert lines[2].endswith("expected 1.0, actual 1e+308 (deviation 1e+308)")
+    assert lines[3].endswith("expected 1e+308, actual -1e+308 (deviation 2e+308)")
+    assert lines[4].startswith("  largest deviation: 3.4e+308, relative 2 at curve 0, row 0 (line 2), column x")
+    assert "inf" not in "\n".join(lines)

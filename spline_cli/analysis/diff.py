@@ -29,9 +29,11 @@ the largest deviation are the same as for the whole file at once.
 
 from __future__ import annotations
 
+import math
 import re
 from contextlib import ExitStack
 from dataclasses import dataclass, field
+from decimal import Decimal
 from typing import Any
 
 import numpy as np
@@ -77,7 +79,24 @@ class ValueDifference:
 
     @property
     def deviation(self) -> float:
+        """|actual - expected|: inf where the difference of two finite values overflows."""
         return abs(self.actual - self.expected)
+
+    @property
+    def half_deviation(self) -> float:
+        """|actual - expected| / 2, finite for any two finite values: what the
+        largest deviation is chosen by (the same rule as Compare.values')."""
+        whole = abs(self.actual - self.expected)
+        return whole * 0.5 if math.isfinite(whole) else abs(self.actual * 0.5 - self.expected * 0.5)
+
+    def deviation_text(self, spec: str = "") -> str:
+        """The deviation formatted with ``spec`` ('' the shortest round trip),
+        shown exactly where it overflows a double (1.7e308 against -1.7e308:
+        3.4e+308, not inf)."""
+        whole = self.deviation
+        if math.isfinite(whole) or not (math.isfinite(self.actual) and math.isfinite(self.expected)):
+            return format(whole, spec) if spec else repr(whole)
+        return format(Decimal(repr(self.half_deviation)) * 2, spec or "g")
 
 
 @dataclass
@@ -144,14 +163,17 @@ class _Tally:
         with np.errstate(over="ignore", invalid="ignore"):
             deviation = np.abs(got - wanted)
             allowed = result.atol + result.rtol * np.abs(wanted)
+            # the largest is chosen by half the deviation, which no two finite values overflow
+            half = np.where(np.isfinite(deviation), deviation * 0.5, np.abs(got * 0.5 - wanted * 0.5))
         if valid is not None:
             deviation = np.where(valid, deviation, -1.0)  # padding: never bad, never the largest
+            half = np.where(valid, half, -1.0)
         rows, columns = np.nonzero(deviation > allowed)
         result.compared += wanted.size if valid is None else int(np.count_nonzero(valid))
         result.differing += len(rows)
-        row, column = divmod(int(np.argmax(deviation)), deviation.shape[1])
-        if deviation[row, column] >= 0.0 and (result.largest is None
-                                               or deviation[row, column] > result.largest.deviation):
+        row, column = divmod(int(np.argmax(half)), half.shape[1])
+        if half[row, column] >= 0.0 and (result.largest is None
+                                         or half[row, column] > result.largest.half_deviation):
             result.largest = _difference(index, label, first_row, names, wanted, got, lines, row, column)
         room = len(rows) if self.listed is None else max(0, self.listed - len(result.listed))
         for row, column in zip(rows[:room].tolist(), columns[:room].tolist(), strict=True):
@@ -449,7 +471,7 @@ def _where(difference: ValueDifference) -> str:
 def _relative(difference: ValueDifference) -> str:
     if difference.expected == 0.0:
         return ""
-    return f", relative {difference.deviation / abs(difference.expected):.3g}"
+    return f", relative {difference.half_deviation / abs(difference.expected) * 2:.3g}"
 
 
 def report_lines(comparison: Comparison, expected_name: str, actual_name: str) -> list[str]:
@@ -467,7 +489,7 @@ def report_lines(comparison: Comparison, expected_name: str, actual_name: str) -
     for difference in comparison.listed:
         lines.append(
             f"  {_where(difference)}: expected {difference.expected!r}, actual {difference.actual!r}"
-            f" (deviation {difference.deviation:.3g})"
+            f" (deviation {difference.deviation_text('.3g')})"
         )
     more = comparison.differing - len(comparison.listed)
     if more > 0:
@@ -482,7 +504,7 @@ def report_lines(comparison: Comparison, expected_name: str, actual_name: str) -
         lines.append(f"  largest deviation: none (no values in common); {summary}")
     else:
         lines.append(
-            f"  largest deviation: {largest.deviation!r}{_relative(largest)} at {_where(largest)}"
+            f"  largest deviation: {largest.deviation_text()}{_relative(largest)} at {_where(largest)}"
             f" (expected {largest.expected!r}, actual {largest.actual!r}); {summary}"
         )
     return lines
