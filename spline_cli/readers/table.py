@@ -537,6 +537,28 @@ def _blank_lines(raw: bytes, delimiter: str | None, width: int) -> np.ndarray | 
     flag per line); None if some line is neither."""
     if not raw.endswith(b"\n"):
         return None
+    newline, events, ends, counts, wanted = _field_counts(raw, delimiter, width)
+    newlines = np.flatnonzero(newline)
+    blank = np.diff(newlines, prepend=-1) == 1
+    return blank if bool(((counts == wanted) | blank).all()) else None
+
+
+def _has_fields(raw: bytes, delimiter: str | None, width: int) -> bool:
+    """Whether every line of a block of printable ASCII has ``width`` fields
+    (so none is blank)."""
+    _, events, ends, counts, wanted = _field_counts(raw, delimiter, width)
+    last = events.shape[0] - 1 - (ends[-1] if ends.shape[0] else -1)  # a last line without its newline
+    return bool((counts == wanted).all() and (raw.endswith(b"\n") or last == wanted))
+
+
+def _field_counts(raw: bytes, delimiter: str | None,
+                  width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+    """The fields of each newline-ended line of ``raw``, counted at once over
+    the bytes: the separators, or for whitespace the first bytes of fields,
+    between one newline and the next.  Returns the newline flags (one per
+    byte), the positions of the events (separators or field starts, and
+    newlines), where in the events each line ends, each line's count of
+    separators or fields, and the count a line of ``width`` fields has."""
     data = np.frombuffer(raw, dtype=np.uint8)
     newline = data == 10
     if delimiter is None:
@@ -550,30 +572,7 @@ def _blank_lines(raw: bytes, delimiter: str | None, width: int) -> np.ndarray | 
     events = np.flatnonzero(mark | newline)
     ends = np.flatnonzero(newline[events])
     counts = np.diff(ends, prepend=-1) - 1
-    newlines = np.flatnonzero(newline)
-    blank = np.diff(newlines, prepend=-1) == 1
-    return blank if bool(((counts == wanted) | blank).all()) else None
-
-
-def _has_fields(raw: bytes, delimiter: str | None, width: int) -> bool:
-    """Whether every line of a block of printable ASCII has ``width`` fields
-    (so none is blank), counted at once over the bytes: the separators, or
-    for whitespace the first bytes of fields, between one newline and the next."""
-    data = np.frombuffer(raw, dtype=np.uint8)
-    newline = data == 10
-    if delimiter is None:
-        gap = newline | (data == 32) | (data == 9)
-        mark = ~gap
-        mark[1:] &= gap[:-1]
-        wanted = width
-    else:
-        mark = data == ord(delimiter)
-        wanted = width - 1
-    events = np.flatnonzero(mark | newline)
-    ends = np.flatnonzero(newline[events])  # where in ``events`` each line ends
-    counts = np.diff(ends, prepend=-1) - 1
-    last = events.shape[0] - 1 - (ends[-1] if ends.shape[0] else -1)  # a last line without its newline
-    return bool((counts == wanted).all() and (raw.endswith(b"\n") or last == wanted))
+    return newline, events, ends, counts, wanted
 
 
 def _settle(store: PointStore) -> np.ndarray | PointStore:
