@@ -330,14 +330,8 @@ def _descriptor_output(path: str, descriptor: int) -> Iterator[BinaryIO]:
         copy = os.dup(descriptor)
     except OSError as error:
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
-    try:
-        with os.fdopen(copy, "wb", closefd=True) as stream:
-            yield stream
-            stream.flush()
-    except BrokenPipeError:
-        raise
-    except OSError as error:
-        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    with _stream_owning(copy, path) as stream:
+        yield stream
 
 
 @contextmanager
@@ -363,17 +357,32 @@ def _foreign_descriptor_output(path: str, entry: str, pid: int, descriptor: int)
     try:
         if not flags & os.O_APPEND and stat.S_ISREG(os.fstat(opened).st_mode):
             os.lseek(opened, offset, os.SEEK_SET)
-        with os.fdopen(opened, "wb", closefd=True) as stream:
-            opened = -1
+    except OSError as error:
+        os.close(opened)
+        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    with _stream_owning(opened, path) as stream:
+        yield stream
+
+
+@contextmanager
+def _stream_owning(descriptor: int, path: str) -> Iterator[BinaryIO]:
+    """A binary stream that owns ``descriptor`` (closed with it, also on an
+    error), flushed at the end; a failing write is the one-line DataError
+    naming ``path`` (a broken pipe stays a BrokenPipeError: the command
+    line ends quietly on it)."""
+    try:
+        stream = os.fdopen(descriptor, "wb", closefd=True)
+    except OSError as error:
+        os.close(descriptor)
+        raise DataError(f"cannot write {path}: {error.strerror or error}") from None
+    try:
+        with stream:
             yield stream
             stream.flush()
     except BrokenPipeError:
         raise
     except OSError as error:
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
-    finally:
-        if opened >= 0:
-            os.close(opened)
 
 
 def _standard_stream_closed(descriptor: int) -> bool:
