@@ -39,7 +39,7 @@ import numpy as np
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULT_CORNER_ANGLE
 from spline_cli.fitting.corners import Corners
-from spline_cli.fitting.schneider import Fits, fit_runs
+from spline_cli.fitting.schneider import RETRY, Fits, fit_runs, retry_runs
 from spline_cli.model.numerics import norms
 
 #: Rows fitted on their own, end to end: a joint at the seam between two,
@@ -182,6 +182,7 @@ class _Chunk:
         self.pieces: list[np.ndarray] = []
         self.corner_joints: list[int] = []
         self.tried: dict[int, tuple[bool, np.ndarray]] = {}
+        self.errors: dict[int, float] = {}  # the error bound of each run tried
         self.rounds = 0
         self.reach = self.cap = 0
         self.reach_is_corner = False
@@ -196,7 +197,7 @@ class _Chunk:
         self.reach = self.stop if boundary is None else boundary
         self.reach_is_corner = boundary is not None
         self.cap = self.reach - self.position + 1
-        self.tried, self.rounds = {}, 0
+        self.tried, self.errors, self.rounds = {}, {}, 0
         first = {max(2, min(self.cap, round(self.guess * factor))) for factor in SPREAD} | {2}
         if self.cap <= REACH_ALL * self.guess:  # all the rest at once: convergence is not monotone in length
             first.add(self.cap)
@@ -265,21 +266,65 @@ def _grow_together(chunks: list[_Chunk], window: np.ndarray, low: int, rows: _Ro
 
 def _try_lengths(chunks: list[_Chunk], requests: list[tuple[int, int]], window: np.ndarray, low: int,
                  tolerance: float, dims: int) -> None:
-    """Fit every requested run (chunk index, length), batched by size."""
+    """Fit every requested run (chunk index, length) whose outcome the
+    search can still use, batched by size, the longest first.
+
+    The search of a chunk takes its longest run within the tolerance and
+    looks only above it, so a run shorter than one of the same chunk that
+    fits already is not fitted at all, and a run that comes close is tried
+    again (schneider.retry_runs) only where it is longer than every fit of
+    its chunk this round: what the search sees is what fitting and retrying
+    every request would give.
+    """
     free = np.full(dims, np.nan)
-    sizes = np.array([length for _, length in requests])
-    buckets = np.ceil(np.log2(sizes)).astype(int)
-    for bucket in np.unique(buckets).tolist():
-        members = np.flatnonzero(buckets == bucket).tolist()
+    longest = {index: 0 for index, _ in requests}  # the longest run within the tolerance, per chunk
+    close: list[tuple[int, int, float]] = []  # failed runs, with their error bound
+    for members in _by_size(requests):
+        members = [(index, length) for index, length in members if length > longest[index]]
+        if not members:
+            continue
+        fits = _try_batch(chunks, members, window, low, tolerance, free, None)
+        for (index, length), ok, error in zip(members, fits.ok.tolist(), fits.error.tolist(), strict=True):
+            if ok:
+                longest[index] = max(longest[index], length)
+            elif error <= RETRY * tolerance:
+                close.append((index, length, error))
+    again = [(index, length) for index, length, _ in close if length > longest[index]]
+    for members in _by_size(again):
+        members = [(index, length) for index, length in members if length > longest[index]]
+        if not members:
+            continue
+        errors = [chunks[index].errors[length] for index, length in members]
+        fits = _try_batch(chunks, members, window, low, tolerance, free, np.array(errors))
+        for (index, length), ok in zip(members, fits.ok.tolist(), strict=True):
+            if ok:
+                longest[index] = max(longest[index], length)
+
+
+def _by_size(requests: list[tuple[int, int]]) -> list[list[tuple[int, int]]]:
+    """The runs (chunk index, length) in batches of similar lengths (the
+    same power of two, at most BATCH_POINTS points padded), the longest
+    batches first and each batch longest first."""
+    batches = []
+    ordered = sorted(requests, key=lambda request: -request[1])
+    buckets = [int(np.ceil(np.log2(length))) for _, length in ordered]
+    position = 0
+    while position < len(ordered):
+        bucket = buckets[position]
+        stop = position
+        while stop < len(ordered) and buckets[stop] == bucket:
+            stop += 1
         per_batch = max(1, BATCH_POINTS >> bucket)
-        for first in range(0, len(members), per_batch):
-            chosen = [requests[k] for k in members[first : first + per_batch]]
-            _try_batch(chunks, chosen, window, low, tolerance, free)
+        batches += [ordered[first : min(stop, first + per_batch)] for first in range(position, stop, per_batch)]
+        position = stop
+    return batches
 
 
 def _try_batch(chunks: list[_Chunk], chosen: list[tuple[int, int]], window: np.ndarray, low: int,
-               tolerance: float, free: np.ndarray) -> None:
-    """One batch of fit_runs: the runs (chunk index, length) chosen."""
+               tolerance: float, free: np.ndarray, errors: np.ndarray | None) -> Fits:
+    """One batch of fit_runs without its retry (errors None), or of
+    retry_runs on runs that failed with these ``errors``: the runs (chunk
+    index, length) chosen, their outcomes recorded in their chunks."""
     lengths = np.array([length for _, length in chosen])
     width = int(lengths.max())
     offsets = np.array([chunks[index].position - low for index, _ in chosen])
@@ -290,9 +335,17 @@ def _try_batch(chunks: list[_Chunk], chosen: list[tuple[int, int]], window: np.n
     for index, length in chosen:
         tangent = chunks[index].end_tangent_of(length)
         ends.append(free if tangent is None else tangent)
-    fits: Fits = fit_runs(data, lengths, tolerance, starts, np.array(ends))
-    for (index, length), ok, controls in zip(chosen, fits.ok.tolist(), fits.controls, strict=True):
+    if errors is None:
+        fits: Fits = fit_runs(data, lengths, tolerance, starts, np.array(ends), retry=False)
+    else:
+        failed = Fits(np.zeros(len(chosen), dtype=bool),
+                      np.array([chunks[index].tried[length][1] for index, length in chosen]), errors)
+        fits = retry_runs(data, lengths, tolerance, starts, np.array(ends), failed)
+    for (index, length), ok, controls, error in zip(chosen, fits.ok.tolist(), fits.controls, fits.error.tolist(),
+                                                    strict=True):
         chunks[index].tried[length] = (ok, controls)
+        chunks[index].errors[length] = error
+    return fits
 
 
 def _leaving_direction(piece: np.ndarray) -> np.ndarray:

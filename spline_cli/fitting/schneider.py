@@ -72,7 +72,7 @@ def bernstein(u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.nda
 
 
 def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tangents: np.ndarray,
-             end_tangents: np.ndarray, schneider: bool = False) -> Fits:
+             end_tangents: np.ndarray, schneider: bool = False, retry: bool = True) -> Fits:
     """Fit one cubic to each run data[c, :lengths[c]].
 
     data: (C, L, dims); lengths: (C,) ints, 2 <= lengths <= L;
@@ -80,7 +80,9 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     leaving P0 / arriving at P3, a row of NaN for a free tangent.
     schneider: Schneider's own iteration, the point distance alone and
     every Newton step taken (it can leave a poor basin that careful steps
-    stay in).
+    stay in).  retry: runs that come close are tried again that way
+    (retry_runs); without it, the caller may call retry_runs itself on
+    the runs whose outcome it still needs (the same result).
     """
     lengths = np.asarray(lengths, dtype=np.int64)
     count, width, dims = data.shape
@@ -117,21 +119,42 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
             previous = worst
         if not active.any():
             break
-    retry = ~best_ok & (best_error <= RETRY * tolerance) & ~(shape.start_fixed & shape.end_fixed)
-    if retry.any():
-        # Least squares with a free tangent can settle where the largest
-        # distance is not the smallest: try Schneider's own tangents, from
-        # the neighbouring points, where they were free
-        chosen = np.flatnonzero(retry)
-        after_first = data[chosen, 1]
-        starts = np.where(shape.start_fixed[chosen, None], start_tangents[chosen], _unit(after_first - first[chosen]))
-        before_last = data[chosen, lengths[chosen] - 2]
-        ends = np.where(shape.end_fixed[chosen, None], end_tangents[chosen], _unit(last[chosen] - before_last))
-        again = fit_runs(data[chosen], lengths[chosen], tolerance, starts, ends, schneider=True)
-        improved = again.error < best_error[chosen]
-        best_ok[chosen] |= again.ok
-        best[chosen[improved]] = again.controls[improved]
-        best_error[chosen[improved]] = again.error[improved]
+    fits = Fits(best_ok, best, best_error)
+    if retry and not schneider:
+        fits = retry_runs(data, lengths, tolerance, start_tangents, end_tangents, fits)
+    return fits
+
+
+def retry_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tangents: np.ndarray,
+               end_tangents: np.ndarray, fits: Fits) -> Fits:
+    """``fits`` (of fit_runs(..., retry=False) on the same runs) with every
+    run that failed within RETRY tolerances and has a free tangent tried
+    again as Schneider does it, the better of the two kept.
+
+    Least squares with a free tangent can settle where the largest distance
+    is not the smallest: Schneider's own tangents, from the neighbouring
+    points, where they were free, and his iteration can do better there.
+    A run's outcome depends only on its own data, so fitting and retrying
+    separately, in any batches, gives what fit_runs gives in one call.
+    """
+    lengths = np.asarray(lengths, dtype=np.int64)
+    start_fixed = np.isfinite(start_tangents).all(axis=1)
+    end_fixed = np.isfinite(end_tangents).all(axis=1)
+    retry = ~fits.ok & (fits.error <= RETRY * tolerance) & ~(start_fixed & end_fixed)
+    if not retry.any():
+        return fits
+    best_ok, best, best_error = fits.ok.copy(), fits.controls.copy(), fits.error.copy()
+    chosen = np.flatnonzero(retry)
+    first = data[chosen, 0]
+    last = data[chosen, lengths[chosen] - 1]
+    starts = np.where(start_fixed[chosen, None], start_tangents[chosen], _unit(data[chosen, 1] - first))
+    before_last = data[chosen, lengths[chosen] - 2]
+    ends = np.where(end_fixed[chosen, None], end_tangents[chosen], _unit(last - before_last))
+    again = fit_runs(data[chosen], lengths[chosen], tolerance, starts, ends, schneider=True)
+    improved = again.error < best_error[chosen]
+    best_ok[chosen] |= again.ok
+    best[chosen[improved]] = again.controls[improved]
+    best_error[chosen[improved]] = again.error[improved]
     return Fits(best_ok, best, best_error)
 
 
@@ -204,15 +227,16 @@ def _least_squares(u: np.ndarray, weight: np.ndarray, data: np.ndarray, first: n
         weighted = residual
     else:  # mostly the distance across the curve: W_i = I - (1 - TANGENTIAL) t_i t_i^T
         shrink = 1.0 - TANGENTIAL
-        s11 = sequential_sum(b1w * b1)
-        s22 = sequential_sum(b2w * b2)
+        b11, b12, b22 = b1w * b1, b1w * b2, b2w * b2
+        s11 = sequential_sum(b11)
+        s22 = sequential_sum(b22)
         w11, w12, w22 = (np.empty((count, dims, dims)) for _ in range(3))
         for a in range(dims):
-            for b in range(dims):
+            for b in range(dims):  # (shrink along_a) along_b: not exactly symmetric, all dims^2 computed
                 w = (1.0 if a == b else 0.0) - shrink * along[..., a] * along[..., b]
-                w11[:, a, b] = sequential_sum(b1w * b1 * w)
-                w12[:, a, b] = sequential_sum(b1w * b2 * w)
-                w22[:, a, b] = sequential_sum(b2w * b2 * w)
+                w11[:, a, b] = sequential_sum(b11 * w)
+                w12[:, a, b] = sequential_sum(b12 * w)
+                w22[:, a, b] = sequential_sum(b22 * w)
         weighted = residual - shrink * sum_of_products(along, residual)[..., None] * along
     r1 = np.stack([sequential_sum(b1w * weighted[..., axis]) for axis in range(dims)], axis=-1)
     r2 = np.stack([sequential_sum(b2w * weighted[..., axis]) for axis in range(dims)], axis=-1)
@@ -330,16 +354,30 @@ def _unit(vectors: np.ndarray) -> np.ndarray:
 
 def evaluate(controls: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
     """B(u) (derivative 0, 1 or 2) of each run's Bézier at its own
-    parameters: controls (C, 4, dims), u (C, L) -> (C, L, dims)."""
-    p0, p1, p2, p3 = (controls[:, k][:, None, :] for k in range(4))
-    t = u[..., None]
+    parameters: controls (C, 4, dims), u (C, L) -> (C, L, dims).
+
+    Computed a coordinate at a time on (C, L) arrays (numpy is several
+    times slower broadcasting over a last axis of 2 or 3), each value by
+    the same operations in the same order as the Bernstein form
+    b0 P0 + b1 P1 + b2 P2 + b3 P3 and its derivatives."""
+    t = u
     v = 1.0 - t
     if derivative == 0:
-        b0, b1, b2, b3 = bernstein(t)
-        return b0 * p0 + b1 * p1 + b2 * p2 + b3 * p3
-    if derivative == 1:
-        return 3.0 * (v * v * (p1 - p0) + 2.0 * v * t * (p2 - p1) + t * t * (p3 - p2))
-    return 6.0 * (v * (p2 - 2.0 * p1 + p0) + t * (p3 - 2.0 * p2 + p1))
+        weights = bernstein(t)
+        terms = [(controls[:, k], weights[k]) for k in range(4)]
+    elif derivative == 1:
+        weights = (v * v, 2.0 * v * t, t * t)
+        terms = [(controls[:, k + 1] - controls[:, k], weights[k]) for k in range(3)]
+    else:
+        p0, p1, p2, p3 = (controls[:, k] for k in range(4))
+        terms = [(p2 - 2.0 * p1 + p0, v), (p3 - 2.0 * p2 + p1, t)]
+    result = np.empty((*u.shape, controls.shape[2]))
+    for axis in range(controls.shape[2]):
+        total = terms[0][1] * terms[0][0][:, axis, None]
+        for point, weight in terms[1:]:
+            total = total + weight * point[:, axis, None]
+        result[..., axis] = 3.0 * total if derivative == 1 else 6.0 * total if derivative == 2 else total
+    return result
 
 
 def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.ndarray,
