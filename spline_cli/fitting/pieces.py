@@ -45,8 +45,10 @@ from spline_cli.model.numerics import norms
 #: Rows fitted on their own, end to end: a joint at the seam between two,
 #: with the data's tangent there on both sides (G1).
 CHUNK = 4096
-#: Chunks grown together, one batch of fits for all of them each round.
-GROUP = 16
+#: Chunks grown together, one batch of fits for all of them each round: enough to fill a
+#: batch (BATCH_POINTS) with the one or two runs each chunk tries a round; with 16 chunks the
+#: batches were a third full and numpy's cost per call, not per point, took half the time.
+GROUP = 64
 #: Points (runs x their length) fitted in one batch at most: its arrays stay a few MB.
 BATCH_POINTS = 1 << 14
 #: The run length tried first (then the length of the previous piece).
@@ -55,10 +57,13 @@ FIRST_GUESS = 16
 SPREAD = tuple(2.0 ** (k / 2.0) for k in range(-1, 3))
 #: The rest of a chunk is tried with the first lengths when it is at most this many times the guess.
 REACH_ALL = 4
-#: Run lengths tried at once between the longest fit and the shortest failure.
-REFINE = 6
-#: Search rounds per piece (each one batch of fits).
-ROUNDS = 8
+#: Run lengths tried at once between the longest fit and the shortest failure, evenly spaced
+#: inside the gap; 1: its midpoint, a bisection.  A run that fails costs several times the
+#: solves of one that fits (all ITERATIONS, then the retry), and more lengths per round mostly
+#: add failures: 6 at once (the ends of the gap and 4 between) fitted twice the points.
+REFINE = 1
+#: Search rounds per piece (each one batch of fits); bisecting a gap of 2^k lengths takes k.
+ROUNDS = 16
 
 
 @dataclass
@@ -225,7 +230,7 @@ class _Chunk:
             low, high = best, min(failed)
             if high - low <= 1:
                 return set()
-            wanted = set(np.linspace(low + 1, high - 1, min(REFINE, high - low - 1)).round().astype(int).tolist())
+            wanted = set(np.linspace(low, high, min(REFINE, high - low - 1) + 2)[1:-1].round().astype(int).tolist())
         return {length for length in wanted if length not in self.tried}
 
     def accept(self) -> None:

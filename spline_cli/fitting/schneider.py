@@ -317,10 +317,10 @@ def _solve(matrix: np.ndarray, rhs: np.ndarray, unused: np.ndarray, scale: np.nd
                 a[degenerate[k], :, k] = 0.0
                 a[degenerate[k], k, k] = 1.0
                 b[degenerate[k], k] = 0.0
-            for row in range(k + 1, size):
-                factor = a[:, row, k] / pivot
-                a[:, row, k:] = a[:, row, k:] - factor[:, None] * a[:, k, k:]
-                b[:, row] = b[:, row] - factor * b[:, k]
+            # every row below k at once: each element is a_rj - (a_rk / pivot) a_kj, as row by row
+            factor = a[:, k + 1 :, k] / pivot[:, None]
+            a[:, k + 1 :, k:] = a[:, k + 1 :, k:] - factor[:, :, None] * a[:, k, None, k:]
+            b[:, k + 1 :] = b[:, k + 1 :] - factor * b[:, k, None]
         x = np.zeros_like(b)
         for k in range(size - 1, -1, -1):
             total = b[:, k]
