@@ -108,8 +108,9 @@ def convert_batch(
     """Convert each (input, output) pair; yields (input, failure or None,
     warnings) in input order.  The files are converted in ``jobs`` worker
     processes (at least one, at most one per file), one file at a time
-    each; a batch of one file is converted in this process.  No file stops the others, not even one that kills its worker:
-    its failure is yielded and the batch goes on.  ``progress`` counts the files done; ``stderr``
+    each; a batch of one file is converted in this process.  No file stops
+    the others, not even one that kills its worker: its failure is yielded
+    and the batch goes on.  ``progress`` counts the files done; ``stderr``
     hears whatever a worker writes on its standard error, a line at a time
     (Python's warnings, a crash's report; default: this process's stderr).
 
