@@ -114,10 +114,14 @@ def test_a_stop_with_a_failing_stderr_keeps_the_signal_status(folder):
     import time
 
     (folder / "long.csv").write_text("".join(f"{index},{index % 7}\n" for index in range(2000)))
-    process = subprocess.Popen([*PROGRAM, "convert", "long.csv", "-n", "2000", "--max-samples", "100000000",
+    # 40M rows: many seconds of writing on any machine (with -j the writing is faster, so a fixed sleep
+    # let a quick run finish first); the stop comes once the temporary output exists
+    process = subprocess.Popen([*PROGRAM, "convert", "long.csv", "-n", "20000", "--max-samples", "100000000",
                                 "-o", "out.csv"], cwd=folder, stdout=subprocess.DEVNULL,
                                stderr=open("/dev/full", "wb"))  # noqa: SIM115
-    time.sleep(1.5)
+    deadline = time.monotonic() + 30
+    while not list(folder.glob(".out.csv*")) and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.02)
     process.send_signal(signal.SIGTERM)
     assert process.wait(timeout=60) == 143
     assert not list(folder.glob(".out.csv*"))

@@ -26,7 +26,6 @@ import sys
 import threading
 from collections import deque
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -39,6 +38,7 @@ from spline_cli.pipeline.workers import (
     die_with_parent,
     exit_description,
     handle_worker_signals,
+    holding_sigpipe,
     signals_blocked,
 )
 from spline_cli.writers.atomic import open_descriptor
@@ -336,26 +336,9 @@ def _death(path: str, exitcode: int | None) -> FileFailure:
     return FileFailure(f"{name}: the process converting it {exit_description(exitcode)}", internal=True)
 
 
-@contextmanager
-def _holding_sigpipe() -> Iterator[None]:
-    """SIGPIPE held back and, if a write raised it, discarded: a worker that
-    has died makes the write fail (EPIPE), it does not end the parent (the
-    command line dies of SIGPIPE on a closed standard output)."""
-    if not hasattr(signal, "SIGPIPE") or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGPIPE})
-    try:
-        yield
-    finally:
-        if signal.SIGPIPE in signal.sigpending() and signal.SIGPIPE not in before:
-            signal.sigwait({signal.SIGPIPE})
-        signal.pthread_sigmask(signal.SIG_SETMASK, before)
-
-
 def _send(connection: Any, message: Any) -> bool:
     """Send ``message`` to a worker; False if it has gone."""
-    with _holding_sigpipe():
+    with holding_sigpipe():
         try:
             connection.send(message)
         except OSError:  # EPIPE, ECONNRESET: the worker has died

@@ -48,6 +48,7 @@ from spline_cli.pipeline.workers import (
     die_with_parent,
     exit_description,
     handle_worker_signals,
+    holding_sigpipe,
     signals_blocked,
 )
 from spline_cli.writers.sampled import WRITE_ROWS, TextMap, serial_texts
@@ -169,10 +170,11 @@ class _Pool:
             message = ("block", slot, block.shape, None)
         else:  # a larger block, or another kind of array: through the connection
             message = ("block", slot, block.shape, block)
-        try:
-            worker.connection.send(message)
-        except OSError:  # it has died: _result tells how
-            pass
+        with holding_sigpipe():  # a worker that has died fails the write (EPIPE), it does not kill this process
+            try:
+                worker.connection.send(message)
+            except OSError:  # it has died: _result tells how
+                pass
 
     def _result(self, worker: _Worker, slot: int) -> Any:
         try:

@@ -99,3 +99,20 @@ def exit_description(exitcode: int | None) -> str:
         except ValueError:
             return f"died of signal {-exitcode}"
     return f"ended with exit status {exitcode}"
+
+
+@contextmanager
+def holding_sigpipe() -> Iterator[None]:
+    """SIGPIPE held back and, if a write raised it, discarded: a worker that
+    has died makes the write fail (EPIPE), it does not end the parent (the
+    command line dies of SIGPIPE on a closed standard output)."""
+    if not hasattr(signal, "SIGPIPE") or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGPIPE})
+    try:
+        yield
+    finally:
+        if signal.SIGPIPE in signal.sigpending() and signal.SIGPIPE not in before:
+            signal.sigwait({signal.SIGPIPE})
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
