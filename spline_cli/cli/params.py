@@ -23,6 +23,7 @@ from spline_cli.common.columns import column_list
 from spline_cli.common.errors import DataError, printable, shortened, shown
 from spline_cli.common.fields import FIELD_NAMES, parse_fields
 from spline_cli.common.names import OVERLAYS
+from spline_cli.pipeline.workers import holding_sigpipe
 
 if TYPE_CHECKING:
     from click.shell_completion import CompletionItem
@@ -452,7 +453,7 @@ class StandardError:
             self._guarded(self._stream.flush)
 
     def _guarded(self, operation: Callable[[], Any]) -> None:
-        with _pipe_signal_held():
+        with holding_sigpipe():
             try:
                 operation()
             except (OSError, ValueError):  # ValueError: the stream was closed under us
@@ -476,25 +477,6 @@ class StandardError:
                 return closed[name]
             raise AttributeError(name)
         return getattr(self._stream, name)
-
-
-@contextmanager
-def _pipe_signal_held() -> Iterator[None]:
-    """SIGPIPE blocked in this thread: a write onto a closed pipe fails with
-    EPIPE instead of killing the program (standard output keeps SIGPIPE:
-    ``| head`` ends the run quietly); a SIGPIPE the write raised is taken
-    off the pending set before the mask is restored."""
-    pipe = getattr(signal, "SIGPIPE", None)
-    if pipe is None or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {pipe})
-    try:
-        yield
-    finally:
-        if pipe not in previous and pipe in signal.sigpending():
-            signal.sigtimedwait({pipe}, 0)
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def guard_standard_error() -> None:

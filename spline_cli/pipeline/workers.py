@@ -103,16 +103,19 @@ def exit_description(exitcode: int | None) -> str:
 
 @contextmanager
 def holding_sigpipe() -> Iterator[None]:
-    """SIGPIPE held back and, if a write raised it, discarded: a worker that
-    has died makes the write fail (EPIPE), it does not end the parent (the
-    command line dies of SIGPIPE on a closed standard output)."""
-    if not hasattr(signal, "SIGPIPE") or not hasattr(signal, "pthread_sigmask"):
+    """SIGPIPE blocked in this thread while the block runs: a write onto a
+    closed pipe (a worker that has died, a standard error nobody reads)
+    fails with EPIPE instead of ending the program, and a SIGPIPE the write
+    raised is taken off the pending set before the mask is restored.
+    Standard output keeps SIGPIPE: ``| head`` ends the run quietly."""
+    pipe = getattr(signal, "SIGPIPE", None)
+    if pipe is None or not hasattr(signal, "pthread_sigmask"):
         yield
         return
-    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGPIPE})
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {pipe})
     try:
         yield
     finally:
-        if signal.SIGPIPE in signal.sigpending() and signal.SIGPIPE not in before:
-            signal.sigwait({signal.SIGPIPE})
-        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+        if pipe not in previous and pipe in signal.sigpending():
+            signal.sigtimedwait({pipe}, 0)
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

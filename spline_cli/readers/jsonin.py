@@ -430,21 +430,11 @@ def _json_curve(item: dict, prefix: str, warn: Warn, columns: ColumnChoice) -> C
     if item.get("tangents") is not None and columns.tangents != ():
         if tangents is not None:
             raise DataError(f'{prefix}tangents: given twice, as "tangents" and by {source}')
-        tangents = json_rows(item["tangents"], prefix + "tangents")
-        if tangents.shape != points.shape:
-            raise DataError(
-                f"{prefix}tangents: {tangents.shape[0]} tangents of {tangents.shape[1]} numbers"
-                f" for {points.shape[0]} points of {points.shape[1]}"
-            )
+        tangents = _tangent_rows(item["tangents"], prefix + "tangents", points)
     if item.get("tangents_in") is not None and columns.tangents != ():
         if tangents is None or tangents.shape != points.shape:
             raise DataError(f'{prefix}tangents_in: incoming tangents need "tangents" (the leaving ones) beside them')
-        arriving = json_rows(item["tangents_in"], prefix + "tangents_in")
-        if arriving.shape != points.shape:
-            raise DataError(
-                f"{prefix}tangents_in: {arriving.shape[0]} tangents of {arriving.shape[1]} numbers"
-                f" for {points.shape[0]} points of {points.shape[1]}"
-            )
+        arriving = _tangent_rows(item["tangents_in"], prefix + "tangents_in", points)
         tangents = np.concatenate([tangents, arriving], axis=1)
     for key in item:
         if key not in CURVE_KEYS and key != "curves":
@@ -453,6 +443,15 @@ def _json_curve(item: dict, prefix: str, warn: Warn, columns: ColumnChoice) -> C
     curve_id = _curve_id(item["id"], prefix + "id") if item.get("id") is not None else None
     return ControlCurve(points=points, tangents=tangents, curve_id=curve_id, options=options)
 
+
+
+def _tangent_rows(value: Any, where: str, points: np.ndarray) -> np.ndarray:
+    """A JSON list of tangents (``where`` names it in messages), one of as many numbers per point."""
+    rows = json_rows(value, where)
+    if rows.shape != points.shape:
+        raise DataError(f"{where}: {rows.shape[0]} tangents of {rows.shape[1]} numbers"
+                        f" for {points.shape[0]} points of {points.shape[1]}")
+    return rows
 
 def _chosen_columns(rows: np.ndarray, columns: ColumnChoice) -> tuple[np.ndarray, np.ndarray | None]:
     """Points given as lists: the columns chosen by number (--columns,
