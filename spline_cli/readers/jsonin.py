@@ -444,7 +444,6 @@ def _json_curve(item: dict, prefix: str, warn: Warn, columns: ColumnChoice) -> C
     return ControlCurve(points=points, tangents=tangents, curve_id=curve_id, options=options)
 
 
-
 def _tangent_rows(value: Any, where: str, points: np.ndarray) -> np.ndarray:
     """A JSON list of tangents (``where`` names it in messages), one of as many numbers per point."""
     rows = json_rows(value, where)
