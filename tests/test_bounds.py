@@ -23,6 +23,9 @@ from spline_cli.cli.app import cli
 from spline_cli.common.errors import printable, shortened
 from spline_cli.common.names import PIXELS_RANGE
 
+#: Every command, as click builds it (the group imports each one's module on first use).
+COMMANDS = {name: cli.get_command(click.Context(cli), name) for name in cli.list_commands(click.Context(cli))}
+
 DIGITS_400 = "1" + "0" * 400
 #: Huge, tiny, negative, not a number, infinite and 400-digit values (and 5,000 digits: past int()'s limit).
 HOSTILE = ("1e400", "-1e400", DIGITS_400, "-" + DIGITS_400, "9" * 5000, "1.7976931348623157e308", "5e-324",
@@ -79,17 +82,17 @@ def inputs(tmp_path, monkeypatch):
 
 def test_the_walk_covers_every_numeric_option_of_every_command() -> None:
     """The walk below is not vacuous: the options issue 12 names are among those it reads from click."""
-    walked = {long_name(option) for command in cli.commands.values() for option in valued_options(command)}
+    walked = {long_name(option) for command in COMMANDS.values() for option in valued_options(command)}
     named = {"--samples", "--width", "--height", "--stroke-width", "--tension", "--alpha", "--spacing",
              "--tolerance", "--precision", "--max-samples", "--jobs", "--chunk-segments", "--max-listed",
              "--rtol", "--atol", "--columns"}
     assert named <= walked
-    assert set(cli.commands) == {"convert", "info", "diff", "fit"}
+    assert set(COMMANDS) == {"convert", "info", "diff", "fit"}
 
 
 @pytest.mark.parametrize("command_name", ["convert", "info", "diff", "fit"])
 def test_no_value_of_any_option_is_an_internal_error(inputs, command_name) -> None:
-    for option in valued_options(cli.commands[command_name]):
+    for option in valued_options(COMMANDS[command_name]):
         for value in HOSTILE:
             for base in command_runs(command_name):
                 if base[-1].endswith(".png") and "SVG/PNG" not in (option.help or ""):

@@ -14,16 +14,18 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
+#: Loaded by no conversion of one file: the other commands' modules, the batch's pool.
+NOT_FOR_ONE_FILE = ("spline_cli.cli.commands", "spline_cli.cli.fit", "spline_cli.pipeline.batch",
+                    "spline_cli.analysis.info", "spline_cli.analysis.diff", "spline_cli.pipeline.fit",
+                    "spline_cli.fitting.pieces", "concurrent.futures", "multiprocessing", "shlex")
 #: Loaded by no CSV-to-CSV conversion: the other formats' readers and writers, svgwrite and
 #: its pretty-printer, tempfile (with shutil, random and the compression modules behind it).
-NOT_FOR_CSV = ("svgwrite", "xml.dom.minidom", "defusedxml", "tempfile", "shutil",
+NOT_FOR_CSV = (*NOT_FOR_ONE_FILE, "svgwrite", "xml.dom.minidom", "defusedxml", "tempfile", "shutil",
                "spline_cli.readers.jsonin", "spline_cli.readers.shapes", "spline_cli.readers.svgdrawing",
-               "spline_cli.writers.svg", "spline_cli.writers.json", "spline_cli.writers.overlays",
-               "spline_cli.analysis.info", "spline_cli.analysis.diff")
+               "spline_cli.writers.svg", "spline_cli.writers.json", "spline_cli.writers.overlays")
 #: Loaded by no CSV-to-SVG conversion.
-NOT_FOR_SVG = ("defusedxml", "spline_cli.readers.jsonin", "spline_cli.readers.shapes",
-               "spline_cli.readers.svgdrawing", "spline_cli.writers.json", "spline_cli.writers.csv",
-               "spline_cli.analysis.info", "spline_cli.analysis.diff")
+NOT_FOR_SVG = (*NOT_FOR_ONE_FILE, "defusedxml", "spline_cli.readers.jsonin", "spline_cli.readers.shapes",
+               "spline_cli.readers.svgdrawing", "spline_cli.writers.json", "spline_cli.writers.csv")
 
 
 def imported_by(arguments: list[str], cwd: Path) -> set[str]:
@@ -64,6 +66,19 @@ def test_an_svg_conversion_loads_no_reader_or_writer_of_another_format(ten_point
     assert "spline_cli.writers.svg" in loaded
     assert sorted(loaded & set(NOT_FOR_SVG)) == []
     assert (ten_points.parent / "out.svg").read_text().rstrip().endswith("</svg>")
+
+
+def test_every_command_is_still_there_when_asked_for(tmp_path: Path) -> None:
+    """The group imports a command's module when that command runs: the
+    others are still listed by --help and still run."""
+    done = subprocess.run([sys.executable, "-m", "spline_cli", "--help"], capture_output=True, text=True,
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
+    assert done.returncode == 0, done.stderr
+    table = done.stdout.split("Commands:\n")[1].split("\n\n")[0]
+    assert [line.split()[0] for line in table.splitlines()] == ["convert", "diff", "fit", "info"]
+    (tmp_path / "a.csv").write_text("x,y\n0,0\n1,2\n3,1\n")
+    loaded = imported_by(["info", "a.csv"], tmp_path)
+    assert "spline_cli.cli.commands" in loaded and "spline_cli.cli.fit" not in loaded
 
 
 def test_a_json_input_still_finds_its_reader(tmp_path: Path) -> None:

@@ -8,15 +8,10 @@
     fit.py       ``spline-cli fit``
     helptext.py  the examples at the end of each --help
 
-numpy and the library are imported inside the commands, never at start-up.
+numpy and the library are imported inside the commands, never at start-up,
+and a command's own module only when that command runs (app.py's COMMANDS).
 """
 
 from spline_cli.cli.app import cli, main
-from spline_cli.cli.commands import diff, info
-from spline_cli.cli.convert import convert
-from spline_cli.cli.fit import fit
-
-for _command in (convert, diff, fit, info):
-    cli.add_command(_command)
 
 __all__ = ["cli", "main"]

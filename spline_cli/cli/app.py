@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import os
 import signal
 import sys
@@ -22,8 +23,32 @@ from spline_cli.cli.params import (
 )
 from spline_cli.common.errors import DataError
 
+#: Each command and the module that defines it: a run imports only its own
+#: command's module (a CSV conversion does not load info's, diff's or fit's).
+COMMANDS = {
+    "convert": "spline_cli.cli.convert",
+    "diff": "spline_cli.cli.commands",
+    "fit": "spline_cli.cli.fit",
+    "info": "spline_cli.cli.commands",
+}
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"],
+
+class LazyGroup(click.Group):
+    """A group whose commands are looked up by name and imported on first use."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        module = COMMANDS.get(cmd_name)
+        if module is None:
+            return None
+        command = getattr(importlib.import_module(module), cmd_name)
+        assert isinstance(command, click.Command), cmd_name
+        return command
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXAMPLES["spline-cli"],
              help=f"""{SUMMARY}
 
     Each command's --help explains its options and ends with examples.

@@ -136,7 +136,7 @@ def convert(ctx: click.Context, inputs, settings, input_format, columns, output_
         warn = warner(quiet, progress)
         if targets is None:
             if jobs != 1:
-                from spline_cli.pipeline.batch import available_cores
+                from spline_cli.pipeline.workers import available_cores
 
                 options.jobs = jobs or available_cores()
             _run_single(inputs, output, input_format, fmt, options, warn, progress)
@@ -303,7 +303,8 @@ def _run_batch(targets: list[tuple[str, str]], out_dir: str, input_format: str |
     reported and the rest go on; then the exit status is 3 if any file met
     an internal error (a bug, a crashed worker), else 1 if any failed."""
     from spline_cli.common.errors import DataError, printable
-    from spline_cli.pipeline.batch import available_cores, convert_batch
+    from spline_cli.pipeline.batch import convert_batch
+    from spline_cli.pipeline.workers import available_cores
 
     failures = internal = 0
     with progress:

@@ -88,14 +88,6 @@ def convert_one(job: Job) -> Outcome:
     return None, messages
 
 
-def available_cores() -> int:
-    """The CPU cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
-
-
 def convert_batch(
     pairs: list[tuple[str, str]],
     input_format: str | None,

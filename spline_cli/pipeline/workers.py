@@ -119,3 +119,11 @@ def holding_sigpipe() -> Iterator[None]:
         if pipe not in previous and pipe in signal.sigpending():
             signal.sigtimedwait({pipe}, 0)
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+def available_cores() -> int:
+    """The CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1

@@ -10,7 +10,6 @@ found by their usual names: x, y, z; dx, dy, dz; curve or id.
 
 from __future__ import annotations
 
-import shlex
 from dataclasses import dataclass
 
 from spline_cli.common.columns import ColumnChoice, Spec
@@ -110,7 +109,10 @@ def _shown(name: str, quote: bool = False) -> str:
 
 
 def _option_value(names: list[str]) -> str:
-    """The option's value that would choose these names, quoted for a shell."""
+    """The option's value that would choose these names, quoted for a shell
+    (shlex imported here: only an error message needs it)."""
+    import shlex
+
     return shlex.quote(",".join(names))
 
 
