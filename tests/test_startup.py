@@ -23,9 +23,10 @@ NOT_FOR_ONE_FILE = ("spline_cli.cli.commands", "spline_cli.cli.fit", "spline_cli
 NOT_FOR_CSV = (*NOT_FOR_ONE_FILE, "svgwrite", "xml.dom.minidom", "defusedxml", "tempfile", "shutil",
                "spline_cli.readers.jsonin", "spline_cli.readers.shapes", "spline_cli.readers.svgdrawing",
                "spline_cli.writers.svg", "spline_cli.writers.json", "spline_cli.writers.overlays")
-#: Loaded by no CSV-to-SVG conversion.
-NOT_FOR_SVG = (*NOT_FOR_ONE_FILE, "defusedxml", "spline_cli.readers.jsonin", "spline_cli.readers.shapes",
-               "spline_cli.readers.svgdrawing", "spline_cli.writers.json", "spline_cli.writers.csv")
+#: Loaded by no CSV-to-SVG conversion (tempfile: the point lists' spool makes its file only when it must).
+NOT_FOR_SVG = (*NOT_FOR_ONE_FILE, "defusedxml", "tempfile", "shutil", "spline_cli.readers.jsonin",
+               "spline_cli.readers.shapes", "spline_cli.readers.svgdrawing", "spline_cli.writers.json",
+               "spline_cli.writers.csv")
 
 
 def imported_by(arguments: list[str], cwd: Path) -> set[str]:

@@ -82,3 +82,39 @@ def test_many_curves_to_one_svg_cost_the_writer_about_a_hundred_bytes_each(monke
     monkeypatch.setattr(svg, "SPOOL_BYTES", 1 << 16)
     small, large = writer_peak(2_000), writer_peak(8_000)
     assert (large - small) / 6_000 < 300
+
+
+def test_a_spool_that_moved_to_a_file_gives_the_same_document(monkeypatch, tmp_path):
+    """The point lists' spool is memory up to SPOOL_BYTES, then a temporary
+    file (tempfile imported only then): the same bytes either way, and the
+    file is used when the lists outgrow the limit."""
+    from click.testing import CliRunner
+
+    from spline_cli.cli.app import cli
+
+    rng = np.random.default_rng(7)
+    rows = []
+    for curve in range(30):
+        points = np.cumsum(rng.normal(size=(12, 2)), axis=0)
+        rows += [f"c{curve},{x!r},{y!r}" for x, y in points.tolist()]
+    (tmp_path / "in.csv").write_text("id,x,y\n" + "\n".join(rows) + "\n")
+
+    def drawn(spool_bytes: int) -> tuple[bytes, bool]:
+        monkeypatch.setattr(svg, "SPOOL_BYTES", spool_bytes)
+        rolled = []
+        original = svg._Spool.write
+
+        def write(self, data):
+            original(self, data)
+            rolled.append(self.rolled)
+
+        monkeypatch.setattr(svg._Spool, "write", write)
+        out = tmp_path / f"out-{spool_bytes}.svg"
+        result = CliRunner().invoke(cli, ["convert", str(tmp_path / "in.csv"), "--spacing", "0.05", "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        return out.read_bytes(), any(rolled)
+
+    in_memory, rolled_small = drawn(1 << 23)
+    in_a_file, rolled_tiny = drawn(1 << 10)
+    assert not rolled_small and rolled_tiny
+    assert in_a_file == in_memory and in_memory.rstrip().endswith(b"</svg>")

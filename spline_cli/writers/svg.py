@@ -88,6 +88,41 @@ def write_svg(stream: BinaryIO, curves: list[SampledCurve], options: SvgOptions 
     _write_document(stream, drawing, slots, text)
 
 
+class _Spool:
+    """Bytes in memory up to ``limit``, then in a temporary file: what
+    tempfile.SpooledTemporaryFile does, with tempfile (and shutil, random
+    behind it) imported only by a drawing that needs the file."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.file: io.BytesIO | BinaryIO = io.BytesIO()
+        self.rolled = False
+
+    def write(self, data: bytes) -> None:
+        if not self.rolled and self.file.tell() + len(data) > self.limit:
+            import tempfile
+
+            held, self.file = self.file, tempfile.TemporaryFile()
+            self.file.write(held.getbuffer())
+            self.rolled = True
+        self.file.write(data)
+
+    def tell(self) -> int:
+        return self.file.tell()
+
+    def seek(self, offset: int) -> None:
+        self.file.seek(offset)
+
+    def read(self, size: int) -> bytes:
+        return self.file.read(size)
+
+    def flush(self) -> None:
+        self.file.flush()
+
+    def fileno(self) -> int:
+        return self.file.fileno()
+
+
 # ---------------------------------------------------------------- point lists
 
 
@@ -108,13 +143,11 @@ class _PointText:
 
     def __init__(self, precision: int | None, place: Callable[[np.ndarray], np.ndarray] | None = None,
                  writing: bool = True, texts: TextMap = serial_texts) -> None:
-        import tempfile
-
         self.precision = precision
         self.place = place
         self.writing = writing
         self.texts = texts
-        self.spool = tempfile.SpooledTemporaryFile(max_size=SPOOL_BYTES)
+        self.spool = _Spool(SPOOL_BYTES)
         #: per point list: (start, end) in the spool, or (a factory of its blocks, their rows or None)
         self.spans: list[tuple[int, int] | tuple[Callable[[], Iterable[np.ndarray]], int | None]] = []
         self.lows: list[np.ndarray] = []
@@ -206,7 +239,7 @@ class _PointText:
         """Large spools are files: let the kernel copy them (os.sendfile)."""
         import os
 
-        if end - start < 1 << 24 or not getattr(self.spool, "_rolled", False) or not hasattr(os, "sendfile"):
+        if end - start < 1 << 24 or not self.spool.rolled or not hasattr(os, "sendfile"):
             return False
         try:
             target = stream.fileno()
