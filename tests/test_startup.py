@@ -82,6 +82,19 @@ def test_every_command_is_still_there_when_asked_for(tmp_path: Path) -> None:
     assert "spline_cli.cli.commands" in loaded and "spline_cli.cli.fit" not in loaded
 
 
+@pytest.mark.parametrize("typed, meant", [("conver", "convert"), ("info2", "info"), ("ft", "fit"), ("dif", "diff")])
+def test_a_mistyped_command_is_still_told_the_one_it_meant(typed: str, meant: str) -> None:
+    """click suggests close names among the commands it holds: the lazy group
+    holds them all once a name is unknown."""
+    from click.testing import CliRunner
+
+    from spline_cli.cli.app import cli
+
+    result = CliRunner().invoke(cli, [typed, "x.csv"], prog_name="spline-cli")
+    assert result.exit_code == 2
+    assert f"No such command '{typed}'. Did you mean '{meant}'?" in result.output
+
+
 def test_a_json_input_still_finds_its_reader(tmp_path: Path) -> None:
     """The readers imported on demand are still there when their format comes."""
     (tmp_path / "in.json").write_text('[[0, 0], [1, 2], [3, 1], [4, 3]]')

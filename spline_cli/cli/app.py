@@ -42,6 +42,9 @@ class LazyGroup(click.Group):
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         module = COMMANDS.get(cmd_name)
         if module is None:
+            # an unknown name: click suggests the close ones among the commands it holds
+            for name in COMMANDS:
+                self.commands.setdefault(name, self.get_command(ctx, name))
             return None
         command = getattr(importlib.import_module(module), cmd_name)
         assert isinstance(command, click.Command), cmd_name
