@@ -284,3 +284,31 @@ def test_the_command_line_gives_the_same_bytes_with_one_and_two_jobs(tmp_path):
                                 capture_output=True, timeout=120, check=True)
         outputs.append(result.stdout)
     assert outputs[0] == outputs[1]
+
+
+# ---------------------------------------------------------------- what forked workers share
+
+
+def test_a_spilled_point_store_reads_its_rows_while_a_forked_process_reads_the_same_file():
+    """A million points spill to a temporary file (readers.store) whose
+    offset a forked worker shares: reads by offset (os.pread) give each
+    process its own rows; seek-then-read let one process's seek move the
+    other's read (wrong samples with -j 2, found on the 1M-point benchmark)."""
+    from spline_cli.readers.store import PointStore
+
+    rows = np.arange(2 * 50_000, dtype=np.float64).reshape(-1, 2)
+    store = PointStore(2, spill_rows=1024)
+    for first in range(0, rows.shape[0], 5000):
+        store.append(rows[first : first + 5000])
+    assert store.spilled
+
+    def wrong_reads(seed: int) -> int:
+        starts = np.random.default_rng(seed).integers(0, rows.shape[0] - 500, 3000).tolist()
+        return sum(not np.array_equal(store[start : start + 500], rows[start : start + 500]) for start in starts)
+
+    child = os.fork()
+    if child == 0:  # pragma: no cover - the child's verdict is its exit status
+        os._exit(min(wrong_reads(1), 100))
+    wrong_here = wrong_reads(2)
+    _, status = os.waitpid(child, 0)
+    assert (wrong_here, os.waitstatus_to_exitcode(status)) == (0, 0)

@@ -10,6 +10,8 @@ and ``np.asarray`` (which reads everything).
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 #: Rows kept in memory before a store spills to a temporary file.
@@ -72,10 +74,21 @@ class PointStore:
             return self._memory()[start:stop].copy()
         if self._parts:
             self._spill()
+        self._file.flush()
+        # os.pread, not seek and read: worker processes forked from this one
+        # (pipeline.parallel) share the file's offset, and one's seek moved
+        # another's read (wrong samples with -j 2, from whichever block read second)
         row_bytes = 8 * self.dims
-        self._file.seek(start * row_bytes)
-        data = self._file.read((stop - start) * row_bytes)
-        return np.frombuffer(data, dtype=np.float64).reshape(-1, self.dims).copy()
+        size, offset = (stop - start) * row_bytes, start * row_bytes
+        data = bytearray(size)
+        view, done = memoryview(data), 0
+        descriptor = self._file.fileno()
+        while done < size:
+            count = os.preadv(descriptor, [view[done:]], offset + done)
+            if count == 0:
+                raise OSError(f"the point store's file ends at byte {offset + done} of {offset + size}")
+            done += count
+        return np.frombuffer(data, dtype=np.float64).reshape(-1, self.dims)
 
     def _memory(self) -> np.ndarray:
         if self._array is None:
