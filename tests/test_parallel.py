@@ -22,6 +22,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.pipeline import convert as pipeline
 from spline_cli.pipeline import parallel
 from spline_cli.pipeline.convert import ConvertOptions, convert
+from spline_cli.readers.store import PointStore
 from spline_cli.writers.sampled import SvgOptions
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
@@ -61,6 +62,7 @@ def every_curve_in_workers(monkeypatch):
     monkeypatch.setattr(parallel, "PARALLEL_SAMPLES", 0)
     monkeypatch.setattr(pipeline, "EAGER_SAMPLES", 0)
     monkeypatch.setattr(pipeline, "EAGER_STREAMED_SEGMENTS", 0)
+    monkeypatch.setattr(PointStore.__init__, "__defaults__", (64,))  # the points spilled to a file, as a million are
 
 
 @pytest.mark.usefixtures("every_curve_in_workers")
@@ -275,6 +277,81 @@ def test_workers_die_with_a_parent_killed_outright(tmp_path, big_input):
         time.sleep(0.01)
 
 
+@pytest.fixture(scope="module")
+def medium_input(tmp_path_factory) -> Path:
+    """20,000 points: with -n 16, 319,985 samples, above the threshold (2^18)."""
+    path = tmp_path_factory.mktemp("medium") / "walk.txt"
+    np.savetxt(path, walk(20_000, 5), fmt="%.17g")
+    return path
+
+
+@pytest.mark.parametrize("fmt", ["csv", "json", "svg"])
+def test_every_kind_of_output_gets_the_bytes_of_one_job(tmp_path, medium_input, fmt):
+    """-o FILE (the workers write into the temporary file themselves), -o -
+    into a pipe, -o /dev/stdout onto a file the shell opened, and the same
+    appending (>>): each the bytes of -j 1, the appended after what was there."""
+    def run(jobs: str, output: str, stdout: object = subprocess.PIPE) -> bytes:
+        result = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(medium_input), "-j", jobs, "--to", fmt,
+                                 "-o", output], stdout=stdout, stderr=subprocess.PIPE, timeout=120, cwd=tmp_path)
+        assert (result.returncode, result.stderr) == (0, b"")
+        return result.stdout
+
+    run("1", "alone")
+    alone = (tmp_path / "alone").read_bytes()
+    (tmp_path / "file").write_bytes(b"old contents, longer than nothing\n" * 1000)
+    run("2", "file")
+    assert (tmp_path / "file").read_bytes() == alone
+    assert run("2", "-") == alone
+    with open(tmp_path / "shell", "wb") as shell:
+        run("2", "/dev/stdout", shell)
+    assert (tmp_path / "shell").read_bytes() == alone
+    (tmp_path / "log").write_bytes(b"before\n")
+    with open(tmp_path / "log", "ab") as log:
+        run("2", "/dev/stdout", log)
+    assert (tmp_path / "log").read_bytes() == b"before\n" + alone
+
+
+@pytest.mark.usefixtures("every_curve_in_workers")
+def test_workers_write_into_a_file_and_send_their_texts_for_a_stream(tmp_path, monkeypatch):
+    """Which way the texts go: into the temporary output file at their
+    offsets (os.pwrite by the workers), or back to this process for
+    standard output, a pipe or a descriptor the shell opened."""
+    ways = []
+    monkeypatch.setattr(parallel._Pool, "write", lambda self, *args, original=parallel._Pool.write:
+                        ways.append("pwrite") or original(self, *args))
+    monkeypatch.setattr(parallel._Pool, "texts", lambda self, *args, original=parallel._Pool.texts:
+                        ways.append("sent") or original(self, *args))
+    source = tmp_path / "walk.csv"
+    np.savetxt(source, walk(50, 6), delimiter=",", fmt="%.17g")
+    options = replace(ConvertOptions(), jobs=2, chunk_segments=5)
+    convert([str(source)], str(tmp_path / "out.csv"), None, "csv", options)
+    assert ways == ["pwrite"]
+    with open(tmp_path / "shell.csv", "wb") as shell:
+        monkeypatch.setattr(sys, "stdout", open(shell.fileno(), "w", closefd=False))
+        convert([str(source)], None, None, "csv", options)
+        sys.stdout.flush()
+    assert ways == ["pwrite", "sent"]
+    assert (tmp_path / "shell.csv").read_bytes() == (tmp_path / "out.csv").read_bytes()
+
+
+def test_a_worker_that_cannot_write_the_file_is_one_line_and_no_output(tmp_path, medium_input):
+    """A write that fails in a worker (here the file size limit, EFBIG, as a
+    full disk gives ENOSPC) is the parent's own "cannot write": exit 1,
+    one line, the old file untouched, no temporary file left."""
+    import resource
+
+    (tmp_path / "out.csv").write_bytes(b"precious\n")
+
+    def limited() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 20, resource.RLIM_INFINITY))
+
+    result = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(medium_input), "-j", "2", "-o", "out.csv"],
+                            capture_output=True, timeout=120, cwd=tmp_path, preexec_fn=limited)
+    assert (result.returncode, result.stderr) == (1, b"spline-cli: error: cannot write out.csv: File too large\n")
+    assert os.listdir(tmp_path) == ["out.csv"]
+    assert (tmp_path / "out.csv").read_bytes() == b"precious\n"
+
+
 def test_the_command_line_gives_the_same_bytes_with_one_and_two_jobs(tmp_path):
     source = tmp_path / "walk.txt"
     np.savetxt(source, walk(40_000, 4), fmt="%.17g")  # 639,985 samples: above the threshold (2^18)
@@ -294,8 +371,6 @@ def test_a_spilled_point_store_reads_its_rows_while_a_forked_process_reads_the_s
     offset a forked worker shares: reads by offset (os.pread) give each
     process its own rows; seek-then-read let one process's seek move the
     other's read (wrong samples with -j 2, found on the 1M-point benchmark)."""
-    from spline_cli.readers.store import PointStore
-
     rows = np.arange(2 * 50_000, dtype=np.float64).reshape(-1, 2)
     store = PointStore(2, spill_rows=1024)
     for first in range(0, rows.shape[0], 5000):

@@ -31,13 +31,14 @@ an error of the conversion; either way the output is not written.
 
 from __future__ import annotations
 
+import errno
 import mmap
 import os
 import signal
 import threading
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from typing import Any
+from typing import Any, BinaryIO, NoReturn
 
 import numpy as np
 
@@ -51,6 +52,7 @@ from spline_cli.pipeline.workers import (
     holding_sigpipe,
     signals_blocked,
 )
+from spline_cli.writers.atomic import owns_file
 from spline_cli.writers.sampled import WRITE_ROWS, TextMap, serial_texts
 
 #: SampledCurve.indexed: (the count of blocks, the function that makes block k).
@@ -85,7 +87,8 @@ def parallel_texts(jobs: int, threshold: int | None = None) -> TextMap:
         threshold = PARALLEL_SAMPLES
 
     def texts(format_block: Callable[[np.ndarray], Any], blocks: Iterable[np.ndarray],
-              rows: int | None = None, indexed: Indexed | None = None) -> Iterator[Any]:
+              rows: int | None = None, indexed: Indexed | None = None,
+              stream: BinaryIO | None = None) -> Iterator[Any]:
         if rows is None or rows < threshold:
             yield from serial_texts(format_block, blocks)
             return
@@ -95,11 +98,12 @@ def parallel_texts(jobs: int, threshold: int | None = None) -> TextMap:
             yield from serial_texts(format_block, blocks)
             return
         try:
-            if indexed is None:
+            if indexed is not None:  # GROUP blocks a job: fewer hand-offs, each of which waits for a process
+                blocks = (range(first, min(indexed[0], first + GROUP)) for first in range(0, indexed[0], GROUP))
+            if stream is not None and owns_file(stream):
+                yield pool.write(blocks, stream)
+            else:
                 yield from pool.texts(blocks)
-            else:  # GROUP blocks a job: fewer hand-offs, each of which waits for a process to be scheduled
-                yield from pool.texts(range(first, min(indexed[0], first + GROUP))
-                                      for first in range(0, indexed[0], GROUP))
         finally:
             pool.stop()
 
@@ -111,6 +115,10 @@ class _Worker:
 
     def __init__(self, process: Any, connection: Any, inputs: list[mmap.mmap], outputs: list[mmap.mmap]) -> None:
         self.process, self.connection, self.inputs, self.outputs = process, connection, inputs, outputs
+        #: writing into the file (_Pool.write): the lengths of texts it has said, slot -> bytes,
+        #: and how many of the writes it was told have not been confirmed
+        self.lengths: dict[int, int] = {}
+        self.unwritten = 0
 
 
 class _Pool:
@@ -162,25 +170,95 @@ class _Pool:
         while pending:
             yield self._result(*pending.popleft())
 
-    def _send(self, worker: _Worker, slot: int, block: np.ndarray | range) -> None:
+    def write(self, blocks: Iterable[np.ndarray | range], stream: BinaryIO) -> int:
+        """The texts of every block (or block index) written into ``stream``
+        (a file of this process's own: owns_file) by the workers themselves,
+        in order from its position, which is then moved past them; returns
+        their length.  Block k goes to worker k % jobs as in texts; the
+        worker formats it and says the text's length, which gives the
+        offset of the next (their running sum), and writes it (os.pwrite)
+        once told its offset, meanwhile formatting its next block."""
+        stream.flush()
+        start = stream.tell()
+        descriptor = stream.fileno()
+        for worker in self.workers:
+            self._send_file(worker, descriptor)
+        jobs = len(self.workers)
+        pending: deque[tuple[_Worker, int]] = deque()
+        written = 0
+        for index, block in enumerate(blocks):
+            if len(pending) == jobs * SLOTS:
+                written += self._place(*pending.popleft(), start + written)
+            worker = self.workers[index % jobs]
+            self._send(worker, (index // jobs) % SLOTS, block, write=True)
+            pending.append((worker, (index // jobs) % SLOTS))
+        while pending:
+            written += self._place(*pending.popleft(), start + written)
+        for worker in self.workers:  # every text is in the file before the stream goes on
+            while worker.unwritten:
+                self._receive(worker)
+        stream.seek(start + written)
+        return written
+
+    def _place(self, worker: _Worker, slot: int, offset: int) -> int:
+        """Wait for the length of the text of ``slot`` and tell the worker
+        to write it at ``offset``; returns the length."""
+        while slot not in worker.lengths:
+            self._receive(worker)
+        length = worker.lengths.pop(slot)
+        self._tell(worker, ("at", slot, offset, None, None))
+        worker.unwritten += 1
+        return length
+
+    def _receive(self, worker: _Worker) -> None:
+        """One message of a worker that writes its texts: a length noted,
+        a write counted, an error raised."""
+        message = self._message(worker)
+        if message[0] == "length":
+            worker.lengths[message[1]] = message[2]
+        elif message[0] == "written":
+            worker.unwritten -= 1
+        elif message[0] == "os":
+            raise OSError(*message[1])
+        else:
+            self._failure(message)
+
+    def _send_file(self, worker: _Worker, descriptor: int) -> None:
+        """The output file's descriptor to a worker (SCM_RIGHTS), which writes its texts into it."""
+        from multiprocessing.reduction import send_handle
+
+        self._tell(worker, ("file", 0, None, None, None))
+        with holding_sigpipe():
+            try:
+                send_handle(worker.connection, descriptor, worker.process.pid)
+            except OSError:  # it has died: the next message tells how
+                pass
+
+    def _send(self, worker: _Worker, slot: int, block: np.ndarray | range, write: bool = False) -> None:
         if isinstance(block, range):  # the worker makes them
-            message: tuple = ("make", slot, (block.start, block.stop), None)
+            message: tuple = ("make", slot, (block.start, block.stop), None, write)
         elif (block := np.asarray(block)).dtype == np.float64 and block.nbytes <= INPUT_SLOT_BYTES:
             np.frombuffer(worker.inputs[slot], dtype=np.float64, count=block.size).reshape(block.shape)[...] = block
-            message = ("block", slot, block.shape, None)
+            message = ("block", slot, block.shape, None, write)
         else:  # a larger block, or another kind of array: through the connection
-            message = ("block", slot, block.shape, block)
+            message = ("block", slot, block.shape, block, write)
+        self._tell(worker, message)
+
+    def _tell(self, worker: _Worker, message: tuple) -> None:
         with holding_sigpipe():  # a worker that has died fails the write (EPIPE), it does not kill this process
             try:
                 worker.connection.send(message)
             except OSError:  # it has died: _result tells how
                 pass
 
-    def _result(self, worker: _Worker, slot: int) -> Any:
+    def _message(self, worker: _Worker) -> tuple:
         try:
-            message = worker.connection.recv()
+            return worker.connection.recv()
         except (EOFError, OSError):
             raise self._death(worker) from None
+
+    def _result(self, worker: _Worker, slot: int) -> Any:
+        message = self._message(worker)
         kind = message[0]
         if kind == "text":
             _, slot, lengths, several = message
@@ -191,6 +269,12 @@ class _Pool:
             return tuple(texts) if several else texts[0]
         if kind == "large":
             return message[2]
+        self._failure(message)
+
+    @staticmethod
+    def _failure(message: tuple) -> NoReturn:
+        """The error a worker's message reports."""
+        kind = message[0]
         if kind == "data":
             raise DataError(*message[1])
         if kind == "memory":
@@ -271,21 +355,36 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, in
         os.dup2(null, fd)
     os.close(null)
     die_with_parent(parent, watch_reader, death_signal)
+    output = None  # the descriptor of the file it writes its texts into (_Pool.write)
+    held: dict[int, list[bytes]] = {}  # the texts of each slot waiting for their offset
     while True:
         try:
             message = connection.recv()
         except (EOFError, OSError):  # the parent has closed it (or gone): nothing to clean up
             os._exit(0)
-        kind, slot, shape, block = message
+        kind, slot, shape, block, write = message
         try:
-            if kind == "make":  # shape: the blocks' indices, first and stop
-                result = _joined([format_block(make(index)) for index in range(*shape)])
+            if kind == "file":
+                from multiprocessing.reduction import recv_handle
+
+                if output is not None:
+                    os.close(output)
+                output = recv_handle(connection)
+                continue
+            if kind == "at":  # shape: the offset
+                _write_at(output, held.pop(slot), shape)
+                answer: tuple = ("written", slot)
+            elif kind == "make":  # shape: the blocks' indices, first and stop
+                results = [format_block(make(index)) for index in range(*shape)]
+                answer = _held(results, slot, held) if write else _answer(_joined(results), slot, outputs[slot])
             else:
                 if block is None:
                     count = int(np.prod(shape))
                     block = np.frombuffer(inputs[slot], dtype=np.float64, count=count).reshape(shape)
                 result = format_block(block)
-            answer = _answer(result, slot, outputs[slot])
+                answer = _held([result], slot, held) if write else _answer(result, slot, outputs[slot])
+        except OSError as error:  # writing the file (a full disk): the parent's "cannot write"
+            answer = ("os", (error.errno, error.strerror))
         except DataError as error:
             answer = ("data", (error.message, error.source, error.line, error.column))
         except MemoryError:
@@ -296,6 +395,26 @@ def _work(parent: int, connection: Any, watch_reader: Any, watch_writer: Any, in
             connection.send(answer)
         except OSError:  # the parent has gone
             os._exit(0)
+
+
+def _held(texts: list[bytes], slot: int, held: dict[int, list[bytes]]) -> tuple:
+    """Keep a job's texts until the parent gives their offset; the message with their length."""
+    held[slot] = texts
+    return ("length", slot, sum(len(text) for text in texts))
+
+
+def _write_at(descriptor: int | None, texts: list[bytes], offset: int) -> None:
+    """The texts, one after the other, into the file at ``offset`` (os.pwrite:
+    the file's own position, which the parent's stream uses, does not move)."""
+    if descriptor is None:
+        raise RuntimeError("no output file to write into")
+    for text in texts:
+        view = memoryview(text)
+        while view:
+            done = os.pwrite(descriptor, view, offset)
+            if done == 0:
+                raise OSError(errno.EIO, os.strerror(errno.EIO))
+            view, offset = view[done:], offset + done
 
 
 def _joined(results: list[Any]) -> Any:

@@ -43,6 +43,8 @@ _TEMPORARY = re.compile(rf"\.{TEMPORARY_TAG}-(?P<host>[A-Za-z0-9-]*)\.(?P<pid>[0
 #: The temporary files this process has open now, and the directories it has swept.
 _LIVE: set[str] = set()
 _SWEPT: set[str] = set()
+#: The streams onto this process's temporary files that are open now (owns_file).
+_OWN: list[BinaryIO] = []
 #: The signals blocked while a temporary file is created and recorded (a handler sees it recorded or not at all).
 _BLOCKED = {getattr(signal, name) for name in ("SIGHUP", "SIGINT", "SIGTERM") if hasattr(signal, name)}
 
@@ -162,10 +164,16 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
     try:
         _unblock_signals(blocked)
         with os.fdopen(handle, "wb") as stream:
-            yield stream
+            _OWN.append(stream)
+            try:
+                yield stream
+            finally:
+                _OWN.remove(stream)
             # No fsync: the rename makes a failed or interrupted run harmless;
             # flushing every file to the disk would only cost time in batches.
-            stream.flush()
+            # Truncated where writing ended: texts written in place, then cut
+            # (writers.sampled.write_texts), leave nothing beyond it.
+            stream.truncate()
         try:
             mode = os.stat(target).st_mode & 0o7777
         except OSError:
@@ -180,6 +188,15 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
         raise
     finally:
         _LIVE.discard(temporary)
+
+
+def owns_file(stream: object) -> bool:
+    """Whether ``stream`` is the temporary file of an atomic_output now
+    open: a regular file that this process alone writes, not appending, so
+    that texts can be written into it at offsets of their own (os.pwrite,
+    also by its worker processes: pipeline.parallel); standard output, a
+    descriptor the shell opened, a pipe or a device are not."""
+    return any(stream is own for own in _OWN)
 
 
 #: The letters of a temporary file's random part (tempfile's: the _TEMPORARY pattern accepts them).

@@ -24,6 +24,7 @@ from spline_cli.writers.sampled import (
     curve_count,
     in_row_blocks,
     serial_texts,
+    write_texts,
 )
 
 
@@ -49,8 +50,7 @@ def write_csv(stream: BinaryIO, curves: list[SampledCurve | SampledRun], precisi
             _write_run(stream, curve, precision, labelled)
             continue
         format_block = partial(format_columns, columns=columns, precision=precision, prefix=prefix)
-        for text in texts(format_block, in_row_blocks(curve.chunks()), curve.count, curve.indexed):
-            stream.write(text)
+        write_texts(stream, texts, format_block, in_row_blocks(curve.chunks()), curve.count, curve.indexed)
 
 
 def _write_run(stream: BinaryIO, run: SampledRun, precision: int | None, labelled: bool) -> None:

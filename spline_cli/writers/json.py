@@ -20,7 +20,7 @@ import numpy as np
 
 from spline_cli.common.fields import INTEGER_FIELDS, coordinate_index, value_fields
 from spline_cli.writers.numbers import format_rows
-from spline_cli.writers.sampled import SampledCurve, TextMap, in_row_blocks, json_scalar, serial_texts
+from spline_cli.writers.sampled import SampledCurve, TextMap, in_row_blocks, json_scalar, serial_texts, write_texts
 
 #: One key of a curve's object: its name and the text of a block of samples
 #: for it, every value followed by ",\n".
@@ -57,8 +57,13 @@ def _keys(fields: tuple[str, ...] | None, precision: int | None) -> list[Key]:
 
 
 def _points(columns: slice | list[int], precision: int | None) -> Callable[[np.ndarray], bytes]:
-    """The formatter of the coordinates: ``[x,y],\\n`` a sample."""
-    return lambda block: format_rows(block[:, columns], precision, row_end=b"],\n", prefix=b"[")
+    """The formatter of the coordinates: ``[x,y],\\n`` a sample (a partial
+    of a module function, which a worker process can be sent)."""
+    return partial(_point_rows, columns, precision)
+
+
+def _point_rows(columns: slice | list[int], precision: int | None, block: np.ndarray) -> bytes:
+    return format_rows(block[:, columns], precision, row_end=b"],\n", prefix=b"[")
 
 
 def _integers(position: int) -> Callable[[np.ndarray], bytes]:
@@ -85,6 +90,11 @@ def _write_keys(stream: BinaryIO, blocks: Iterable[np.ndarray], keys: list[Key],
             pass
         return
     name, rest = keys[0][0], keys[1:]
+    if not rest:  # one key (the usual "points"): its texts go onto the stream as they come
+        stream.write(b',"' + name + b'":[\n')
+        write_texts(stream, texts, keys[0][1], blocks, rows, indexed, drop=2)  # without the last ",\n"
+        stream.write(b"\n]")
+        return
     spools = [tempfile.SpooledTemporaryFile(max_size=1 << 22) for _ in rest]
     try:
         stream.write(b',"' + name + b'":[\n')

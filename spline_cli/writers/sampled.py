@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 
@@ -132,16 +132,55 @@ def in_row_blocks(blocks: Iterable[np.ndarray], rows: int = WRITE_ROWS) -> Itera
 #: (a hint: a pool of workers pays only for large outputs); indexed: None,
 #: or the same blocks as SampledCurve.indexed, which workers can make
 #: themselves.  format_block gives bytes, or a tuple of bytes (one text per
-#: key of a JSON curve).
+#: key of a JSON curve), or any other small result (a block's bounds).
+#:
+#: Given ``stream=`` as well (format_block then gives bytes), a TextMap may
+#: put the texts onto the stream itself, at its position, and advance it:
+#: workers that write their texts straight into the output file
+#: (pipeline.parallel).  It then yields only ints, the bytes it has put
+#: there, and never a text; else it yields the texts (write_texts takes
+#: both).
 TextMap = Callable[..., Iterator[Any]]
 
 
 def serial_texts(format_block: Callable[[np.ndarray], Any], blocks: Iterable[np.ndarray],
                  rows: int | None = None, indexed: tuple[int, Callable[[int], np.ndarray]] | None = None,
-                 ) -> Iterator[Any]:
-    """The TextMap of one core: each block formatted here, in turn."""
+                 stream: BinaryIO | None = None) -> Iterator[Any]:
+    """The TextMap of one core: each block formatted here, in turn (and
+    yielded: the caller writes it)."""
     for block in blocks:
         yield format_block(block)
+
+
+def write_texts(stream: BinaryIO, texts: TextMap, format_block: Callable[[np.ndarray], bytes],
+                blocks: Iterable[np.ndarray], rows: int | None = None,
+                indexed: tuple[int, Callable[[int], np.ndarray]] | None = None, drop: int = 0) -> int:
+    """Every block's text (``format_block``, through ``texts``) onto the
+    stream in order, without the last ``drop`` bytes of them all (JSON's
+    last ",\\n", a point list's last newline; the last text that is not
+    empty holds at least that many); returns the bytes that stay written.
+
+    A text is held back one block only where ``drop`` asks for it; texts
+    that the TextMap wrote itself are cut by moving the stream back (it is
+    then a file of this process's own: pipeline.parallel writes no other)."""
+    pending, direct = b"", 0
+    for text in texts(format_block, blocks, rows, indexed, stream=stream):
+        if isinstance(text, int):  # already on the stream, at its place
+            direct += text
+        elif not drop:
+            stream.write(text)
+            direct += len(text)
+        elif text:
+            stream.write(pending)
+            direct += len(pending)
+            pending = text
+    if pending:
+        stream.write(pending[: len(pending) - drop])
+        return direct + len(pending) - drop
+    if direct and drop:
+        stream.seek(stream.tell() - drop)
+        return direct - drop
+    return direct
 
 
 def drawing_y_up(curves: Iterable[SampledCurve], y_up: bool | None) -> bool:

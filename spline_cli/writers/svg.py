@@ -34,7 +34,15 @@ from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULTS, PIXELS_RANGE
 from spline_cli.writers import overlays
 from spline_cli.writers.numbers import format_number, format_rows, prepare
-from spline_cli.writers.sampled import SampledCurve, SvgOptions, TextMap, drawing_y_up, in_row_blocks, serial_texts
+from spline_cli.writers.sampled import (
+    SampledCurve,
+    SvgOptions,
+    TextMap,
+    drawing_y_up,
+    in_row_blocks,
+    serial_texts,
+    write_texts,
+)
 
 #: Distinct stroke colours, one per curve in turn.
 PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2")
@@ -186,12 +194,7 @@ class _PointText:
         """Point list ``index`` onto the stream."""
         start, end = self.spans[index]
         if callable(start):  # formatted now, without the last newline
-            pending = b""
-            for text in self.texts(self._format, in_row_blocks(start()), end, self.indexed[index]):
-                if text:
-                    stream.write(pending)
-                    pending = text
-            stream.write(pending[:-1])
+            write_texts(stream, self.texts, self._format, in_row_blocks(start()), end, self.indexed[index], drop=1)
             return
         if self._copy_in_kernel(start, end, stream):
             return
