@@ -387,3 +387,23 @@ def test_a_spilled_point_store_reads_its_rows_while_a_forked_process_reads_the_s
     wrong_here = wrong_reads(2)
     _, status = os.waitpid(child, 0)
     assert (wrong_here, os.waitstatus_to_exitcode(status)) == (0, 0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(values=st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6)), min_size=1, max_size=600),
+       precision=st.sampled_from([None, 0, 2, 5]))
+def test_a_blocks_bounds_are_those_of_the_numbers_an_svg_writes(values, precision):
+    """The bounding pass of an SVG polyline (in the workers, or here) takes
+    min and max first at full precision and prepares only them: the same
+    numbers as the bounds of the written (prepared) coordinates, -0.0 as 0.0."""
+    from spline_cli.writers.numbers import prepare
+    from spline_cli.writers.svg import block_bounds
+
+    block = np.array(values + [(-0.0, -0.0)], dtype=float)
+    written = prepare(block, precision)
+    expected = [[written[:, 0].min(), written[:, 1].min()], [written[:, 0].max(), written[:, 1].max()]]
+    bounds = block_bounds(precision, block)
+    assert bounds.shape == (1, 2, 2)
+    assert bounds[0].tolist() == expected
+    assert not np.signbit(bounds[bounds == 0.0]).any()  # -0.0 is written 0.0
+    assert block_bounds(precision, block[:0]).shape == (0, 2, 2)

@@ -66,8 +66,10 @@ PARALLEL_SAMPLES = 1 << 18
 SLOTS = 2
 #: Blocks a worker makes and formats per job when it makes them itself
 #: (SampledCurve.indexed): every hand-off waits for a process to be
-#: scheduled, milliseconds on a loaded machine.
-GROUP = 4
+#: scheduled, milliseconds on a loaded machine; but a worker holds the
+#: texts of SLOTS jobs (~2.4 MB a block) until it is told where they go.
+#: 2 (measured, 1M points to CSV -j 2: 4 a job, 153 MB summed RSS; 2, 133 MB; 1, 116 MB, the same CPU time).
+GROUP = 2
 #: An input slot holds a block of WRITE_ROWS rows of up to 16 float columns
 #: (--fields has at most 13); an output slot its text.  Address space only:
 #: pages are used as they are touched.  A larger block or text crosses the
@@ -319,11 +321,12 @@ class _Pool:
 
 def _keep_heap() -> None:
     """glibc's malloc told to serve blocks of up to 32 MB from the heap and
-    to keep up to 64 MB of freed heap (mallopt): by default each large
+    to keep up to 16 MB of freed heap (mallopt): by default each large
     temporary (a block's arrays, a text of megabytes) is a fresh mmap,
     every one of its pages a page fault to zero, and in a forked worker,
     whose heap is copy-on-write, that was a third of its time (measured:
-    ~1,500 faults per block).  The heap freed so far is returned first
+    ~1,500 faults per block; 16 MB rather than 64: what is kept counts
+    in each worker's RSS).  The heap freed so far is returned first
     (malloc_trim), so that the workers start with less of it resident."""
     try:
         import ctypes
@@ -331,7 +334,7 @@ def _keep_heap() -> None:
         libc = ctypes.CDLL(None)
         libc.malloc_trim(0)  # the freed heap back to the system first: the workers inherit less of it
         libc.mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD
-        libc.mallopt(-1, 64 << 20)  # M_TRIM_THRESHOLD
+        libc.mallopt(-1, 16 << 20)  # M_TRIM_THRESHOLD
     except (OSError, AttributeError):  # not glibc: the default allocation stays
         pass
 
@@ -418,7 +421,10 @@ def _write_at(descriptor: int | None, texts: list[bytes], offset: int) -> None:
 
 
 def _joined(results: list[Any]) -> Any:
-    """The texts of consecutive blocks as one (per key, for tuples of texts)."""
+    """The texts of consecutive blocks as one (per key, for tuples of texts;
+    arrays, such as bounds, one after the other along their first axis)."""
+    if isinstance(results[0], np.ndarray):
+        return np.concatenate(results)
     if isinstance(results[0], tuple):
         return tuple(b"".join(texts) for texts in zip(*results, strict=True))
     return b"".join(results)
@@ -428,6 +434,8 @@ def _answer(result: Any, slot: int, output: mmap.mmap) -> tuple:
     """The message for ``result``: its texts copied into the output slot, or,
     if they do not fit, the result itself."""
     texts = result if isinstance(result, tuple) else (result,)
+    if not all(isinstance(text, bytes) for text in texts):  # another result (a block's bounds): pickled
+        return ("large", slot, result)
     lengths = tuple(len(text) for text in texts)
     if sum(lengths) > len(output):
         return ("large", slot, result)

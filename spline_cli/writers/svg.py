@@ -137,9 +137,11 @@ class _PointText:
         afresh, with ``rows`` samples where known and ``indexed`` as
         SampledCurve.indexed), when it is copied; returns its index."""
         if again is not None and self.writing:
-            if bounded and self.place is None:
-                for block in in_row_blocks(blocks):
-                    self._bound(prepare(block[:, :2], self.precision))
+            if bounded and self.place is None:  # only the bounds: on every core, as the text will be
+                bound_block = functools.partial(block_bounds, self.precision)
+                for bounds in self.texts(bound_block, in_row_blocks(blocks), rows, indexed):
+                    if bounds.shape[0]:
+                        self._fold(bounds[:, 0].min(axis=0), bounds[:, 1].max(axis=0))
             self.spans.append((again, rows))
             self.indexed[len(self.spans) - 1] = indexed
             return len(self.spans) - 1
@@ -165,14 +167,13 @@ class _PointText:
         return format_rows(prepare(xy, self.precision), None, row_end=b"\n")
 
     def _bound(self, xy: np.ndarray) -> None:
-        if 0 < xy.shape[0] <= 256:  # a short list: one reduction each way
-            self.lows.append(xy.min(axis=0))
-            self.highs.append(xy.max(axis=0))
-        elif xy.shape[0]:
-            # per column: numpy reduces a long strided column far faster
-            # than an (n, 2) array along axis 0
-            self.lows.append(np.array([xy[:, 0].min(), xy[:, 1].min()]))
-            self.highs.append(np.array([xy[:, 0].max(), xy[:, 1].max()]))
+        if xy.shape[0]:
+            bounds = _bounds_of(xy)
+            self._fold(bounds[0], bounds[1])
+
+    def _fold(self, low: np.ndarray, high: np.ndarray) -> None:
+        self.lows.append(low)
+        self.highs.append(high)
         if len(self.lows) >= 1024:  # many curves: the bounds so far folded into one, memory stays flat
             self.lows = [np.min(self.lows, axis=0)]
             self.highs = [np.max(self.highs, axis=0)]
@@ -230,6 +231,28 @@ class _PointText:
                 raise
             return False
         return True
+
+
+def block_bounds(precision: int | None, block: np.ndarray) -> np.ndarray:
+    """The bounds of a block's x, y as the document writes them: shape
+    (1, 2, 2), [[x min, y min], [x max, y max]], or (0, 2, 2) for an empty
+    block (blocks' bounds stack along the first axis).  At full precision
+    the written numbers are the samples + 0.0 (numbers.prepare), and
+    min(v + 0.0) = min(v) + 0.0: the bounds are taken first and only they
+    are prepared, no copy of the block; rounded ones are prepared first."""
+    if block.shape[0] == 0:
+        return np.empty((0, 2, 2))
+    if precision is None:
+        return prepare(_bounds_of(block[:, :2]), None)[None]
+    return _bounds_of(prepare(block[:, :2], precision))[None]
+
+
+def _bounds_of(xy: np.ndarray) -> np.ndarray:
+    """[[x min, y min], [x max, y max]] of (rows, 2) points, rows > 0."""
+    if xy.shape[0] <= 256:  # a short list: one reduction each way
+        return np.stack([xy.min(axis=0), xy.max(axis=0)])
+    # per column: numpy reduces a long strided column far faster than an (n, 2) array along axis 0
+    return np.array([[xy[:, 0].min(), xy[:, 1].min()], [xy[:, 0].max(), xy[:, 1].max()]])
 
 
 @dataclass
