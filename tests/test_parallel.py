@@ -407,3 +407,72 @@ def test_a_blocks_bounds_are_those_of_the_numbers_an_svg_writes(values, precisio
     assert bounds[0].tolist() == expected
     assert not np.signbit(bounds[bounds == 0.0]).any()  # -0.0 is written 0.0
     assert block_bounds(precision, block[:0]).shape == (0, 2, 2)
+
+
+# ---------------------------------------------------------------- a large old output, replaced
+
+
+def holders(device: int, inode: int) -> list[int]:
+    """The processes that have the file (device, inode) open."""
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            entries = os.listdir(f"/proc/{pid}/fd")
+        except OSError:
+            continue
+        for entry in entries:
+            try:
+                info = os.stat(f"/proc/{pid}/fd/{entry}")
+            except OSError:
+                continue
+            if (info.st_dev, info.st_ino) == (device, inode):
+                found.append(int(pid))
+    return found
+
+
+@needs_proc
+def test_a_large_old_output_is_replaced_at_once_and_freed_by_another_process(tmp_path, monkeypatch):
+    """Freeing the blocks of the old file a rename replaces took the
+    rename 0.4 s for 600 MB here: a process of its own holds the old file
+    and frees it once the rename is done.  The new bytes are in place, this
+    process keeps nothing of the old file, and the holder is gone within a
+    second (it waits for nobody)."""
+    from spline_cli.writers import atomic
+
+    monkeypatch.setattr(atomic, "RELEASE_BYTES", 1)
+    target = tmp_path / "out.csv"
+    target.write_bytes(b"old\n" * 1000)
+    old = target.stat()
+    during, rename = [], os.replace
+
+    def replace(source, destination):
+        during.extend(holders(old.st_dev, old.st_ino))
+        rename(source, destination)
+
+    monkeypatch.setattr(os, "replace", replace)
+    with atomic.atomic_output(str(target)) as stream:
+        stream.write(b"new\n")
+    assert target.read_bytes() == b"new\n"
+    assert during and os.getpid() not in during  # another process held it across the rename
+    assert os.listdir(tmp_path) == ["out.csv"]
+    assert os.getpid() not in holders(old.st_dev, old.st_ino)
+    deadline = time.monotonic() + 2.0
+    while holders(old.st_dev, old.st_ino):
+        assert time.monotonic() < deadline, "the old file is still held"
+        time.sleep(0.01)
+
+
+def test_a_small_or_linked_old_output_is_replaced_here(tmp_path, monkeypatch):
+    """Nothing is forked where the rename frees little (a small file) or nothing (another link holds it)."""
+    from spline_cli.writers import atomic
+
+    monkeypatch.setattr(os, "fork", lambda: pytest.fail("forked"))
+    small = tmp_path / "small.csv"
+    small.write_bytes(b"old\n")
+    assert atomic.release_elsewhere(str(small)) is None
+    monkeypatch.setattr(atomic, "RELEASE_BYTES", 1)
+    os.link(small, tmp_path / "link.csv")
+    assert atomic.release_elsewhere(str(small)) is None
+    with atomic.atomic_output(str(small)) as stream:
+        stream.write(b"new\n")
+    assert (small.read_bytes(), (tmp_path / "link.csv").read_bytes()) == (b"new\n", b"old\n")
