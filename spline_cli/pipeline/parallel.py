@@ -434,7 +434,7 @@ def _answer(result: Any, slot: int, output: mmap.mmap) -> tuple:
     """The message for ``result``: its texts copied into the output slot, or,
     if they do not fit, the result itself."""
     texts = result if isinstance(result, tuple) else (result,)
-    if not all(isinstance(text, bytes) for text in texts):  # another result (a block's bounds): pickled
+    if not all(isinstance(text, (bytes, bytearray)) for text in texts):  # another result (bounds): pickled
         return ("large", slot, result)
     lengths = tuple(len(text) for text in texts)
     if sum(lengths) > len(output):

@@ -77,11 +77,26 @@ def format_rows(
     separator: bytes = b",",
     row_end: bytes = b"\n",
     prefix: bytes = b"",
-) -> bytes:
-    """Rows of numbers (n, dims) as ``prefix a<separator>b<row_end>`` each."""
+) -> bytes | bytearray:
+    """Rows of numbers (n, dims) as ``prefix a<separator>b<row_end>`` each
+    (bytes, or for JSON's ``[a,b],\\n`` rows a bytearray: one copy less)."""
     if values.shape[0] == 0:
         return b""
     values = prepare(values, precision)
+    if separator == b"," and prefix == b"[":
+        # JSON's rows: orjson's own opening "[" is the first row's, its
+        # closing "]" and every row's last comma become a newline, and one
+        # replacement makes each newline a row end and the next row's "[";
+        # the "[" after the last is cut off the end (no copy)
+        text = bytearray(orjson.dumps(values.reshape(-1), option=_NUMPY))
+        text[-1] = 10
+        codes = np.frombuffer(text, dtype=np.uint8)
+        commas = np.flatnonzero(codes == 44)
+        codes[commas[values.shape[1] - 1 :: values.shape[1]]] = 10
+        del codes  # text is resized below: no view of it may be left
+        rows = text.replace(b"\n", row_end + prefix)
+        del rows[-len(prefix):]
+        return rows
     if separator == b",":
         # The numbers as one flat list "a,b,c,d", then every dims-th comma
         # becomes a newline, without any search and replace; other row ends
