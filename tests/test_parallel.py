@@ -22,6 +22,7 @@ from spline_cli.common.errors import DataError
 from spline_cli.pipeline import convert as pipeline
 from spline_cli.pipeline import parallel
 from spline_cli.pipeline.convert import ConvertOptions, convert
+from spline_cli.readers.store import PointStore
 from spline_cli.writers.sampled import SvgOptions
 
 CONSOLE_SCRIPT = Path(sys.executable).with_name("spline-cli")
@@ -61,6 +62,7 @@ def every_curve_in_workers(monkeypatch):
     monkeypatch.setattr(parallel, "PARALLEL_SAMPLES", 0)
     monkeypatch.setattr(pipeline, "EAGER_SAMPLES", 0)
     monkeypatch.setattr(pipeline, "EAGER_STREAMED_SEGMENTS", 0)
+    monkeypatch.setattr(PointStore.__init__, "__defaults__", (64,))  # the points spilled to a file, as a million are
 
 
 @pytest.mark.usefixtures("every_curve_in_workers")
@@ -275,6 +277,81 @@ def test_workers_die_with_a_parent_killed_outright(tmp_path, big_input):
         time.sleep(0.01)
 
 
+@pytest.fixture(scope="module")
+def medium_input(tmp_path_factory) -> Path:
+    """20,000 points: with -n 16, 319,985 samples, above the threshold (2^18)."""
+    path = tmp_path_factory.mktemp("medium") / "walk.txt"
+    np.savetxt(path, walk(20_000, 5), fmt="%.17g")
+    return path
+
+
+@pytest.mark.parametrize("fmt", ["csv", "json", "svg"])
+def test_every_kind_of_output_gets_the_bytes_of_one_job(tmp_path, medium_input, fmt):
+    """-o FILE (the workers write into the temporary file themselves), -o -
+    into a pipe, -o /dev/stdout onto a file the shell opened, and the same
+    appending (>>): each the bytes of -j 1, the appended after what was there."""
+    def run(jobs: str, output: str, stdout: object = subprocess.PIPE) -> bytes:
+        result = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(medium_input), "-j", jobs, "--to", fmt,
+                                 "-o", output], stdout=stdout, stderr=subprocess.PIPE, timeout=120, cwd=tmp_path)
+        assert (result.returncode, result.stderr) == (0, b"")
+        return result.stdout
+
+    run("1", "alone")
+    alone = (tmp_path / "alone").read_bytes()
+    (tmp_path / "file").write_bytes(b"old contents, longer than nothing\n" * 1000)
+    run("2", "file")
+    assert (tmp_path / "file").read_bytes() == alone
+    assert run("2", "-") == alone
+    with open(tmp_path / "shell", "wb") as shell:
+        run("2", "/dev/stdout", shell)
+    assert (tmp_path / "shell").read_bytes() == alone
+    (tmp_path / "log").write_bytes(b"before\n")
+    with open(tmp_path / "log", "ab") as log:
+        run("2", "/dev/stdout", log)
+    assert (tmp_path / "log").read_bytes() == b"before\n" + alone
+
+
+@pytest.mark.usefixtures("every_curve_in_workers")
+def test_workers_write_into_a_file_and_send_their_texts_for_a_stream(tmp_path, monkeypatch):
+    """Which way the texts go: into the temporary output file at their
+    offsets (os.pwrite by the workers), or back to this process for
+    standard output, a pipe or a descriptor the shell opened."""
+    ways = []
+    monkeypatch.setattr(parallel._Pool, "write", lambda self, *args, original=parallel._Pool.write:
+                        ways.append("pwrite") or original(self, *args))
+    monkeypatch.setattr(parallel._Pool, "texts", lambda self, *args, original=parallel._Pool.texts:
+                        ways.append("sent") or original(self, *args))
+    source = tmp_path / "walk.csv"
+    np.savetxt(source, walk(50, 6), delimiter=",", fmt="%.17g")
+    options = replace(ConvertOptions(), jobs=2, chunk_segments=5)
+    convert([str(source)], str(tmp_path / "out.csv"), None, "csv", options)
+    assert ways == ["pwrite"]
+    with open(tmp_path / "shell.csv", "wb") as shell:
+        monkeypatch.setattr(sys, "stdout", open(shell.fileno(), "w", closefd=False))
+        convert([str(source)], None, None, "csv", options)
+        sys.stdout.flush()
+    assert ways == ["pwrite", "sent"]
+    assert (tmp_path / "shell.csv").read_bytes() == (tmp_path / "out.csv").read_bytes()
+
+
+def test_a_worker_that_cannot_write_the_file_is_one_line_and_no_output(tmp_path, medium_input):
+    """A write that fails in a worker (here the file size limit, EFBIG, as a
+    full disk gives ENOSPC) is the parent's own "cannot write": exit 1,
+    one line, the old file untouched, no temporary file left."""
+    import resource
+
+    (tmp_path / "out.csv").write_bytes(b"precious\n")
+
+    def limited() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 20, resource.RLIM_INFINITY))
+
+    result = subprocess.run([str(CONSOLE_SCRIPT), "convert", str(medium_input), "-j", "2", "-o", "out.csv"],
+                            capture_output=True, timeout=120, cwd=tmp_path, preexec_fn=limited)
+    assert (result.returncode, result.stderr) == (1, b"spline-cli: error: cannot write out.csv: File too large\n")
+    assert os.listdir(tmp_path) == ["out.csv"]
+    assert (tmp_path / "out.csv").read_bytes() == b"precious\n"
+
+
 def test_the_command_line_gives_the_same_bytes_with_one_and_two_jobs(tmp_path):
     source = tmp_path / "walk.txt"
     np.savetxt(source, walk(40_000, 4), fmt="%.17g")  # 639,985 samples: above the threshold (2^18)
@@ -284,3 +361,130 @@ def test_the_command_line_gives_the_same_bytes_with_one_and_two_jobs(tmp_path):
                                 capture_output=True, timeout=120, check=True)
         outputs.append(result.stdout)
     assert outputs[0] == outputs[1]
+
+
+# ---------------------------------------------------------------- what forked workers share
+
+
+def test_a_spilled_point_store_reads_its_rows_while_a_forked_process_reads_the_same_file():
+    """A million points spill to a temporary file (readers.store) whose
+    offset a forked worker shares: reads by offset (os.pread) give each
+    process its own rows; seek-then-read let one process's seek move the
+    other's read (wrong samples with -j 2, found on the 1M-point benchmark)."""
+    rows = np.arange(2 * 50_000, dtype=np.float64).reshape(-1, 2)
+    store = PointStore(2, spill_rows=1024)
+    for first in range(0, rows.shape[0], 5000):
+        store.append(rows[first : first + 5000])
+    assert store.spilled
+
+    def wrong_reads(seed: int) -> int:
+        starts = np.random.default_rng(seed).integers(0, rows.shape[0] - 500, 3000).tolist()
+        return sum(not np.array_equal(store[start : start + 500], rows[start : start + 500]) for start in starts)
+
+    child = os.fork()
+    if child == 0:  # pragma: no cover - the child's verdict is its exit status
+        os._exit(min(wrong_reads(1), 100))
+    wrong_here = wrong_reads(2)
+    _, status = os.waitpid(child, 0)
+    assert (wrong_here, os.waitstatus_to_exitcode(status)) == (0, 0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(values=st.lists(st.tuples(st.floats(-1e6, 1e6), st.floats(-1e6, 1e6)), min_size=1, max_size=600),
+       precision=st.sampled_from([None, 0, 2, 5]))
+def test_a_blocks_bounds_are_those_of_the_numbers_an_svg_writes(values, precision):
+    """The bounding pass of an SVG polyline (in the workers, or here) takes
+    min and max first at full precision and prepares only them: the same
+    numbers as the bounds of the written (prepared) coordinates, -0.0 as 0.0."""
+    from spline_cli.writers.numbers import prepare
+    from spline_cli.writers.svg import block_bounds
+
+    block = np.array(values + [(-0.0, -0.0)], dtype=float)
+    written = prepare(block, precision)
+    expected = [[written[:, 0].min(), written[:, 1].min()], [written[:, 0].max(), written[:, 1].max()]]
+    bounds = block_bounds(precision, block)
+    assert bounds.shape == (1, 2, 2)
+    assert bounds[0].tolist() == expected
+    assert not np.signbit(bounds[bounds == 0.0]).any()  # -0.0 is written 0.0
+    assert block_bounds(precision, block[:0]).shape == (0, 2, 2)
+
+
+# ---------------------------------------------------------------- a large old output, replaced
+
+
+def holders(device: int, inode: int) -> list[int]:
+    """The processes that have the file (device, inode) open."""
+    found = []
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            entries = os.listdir(f"/proc/{pid}/fd")
+        except OSError:
+            continue
+        for entry in entries:
+            try:
+                info = os.stat(f"/proc/{pid}/fd/{entry}")
+            except OSError:
+                continue
+            if (info.st_dev, info.st_ino) == (device, inode):
+                found.append(int(pid))
+    return found
+
+
+@needs_proc
+def test_a_large_old_output_is_replaced_at_once_and_freed_by_another_process(tmp_path, monkeypatch):
+    """Freeing the blocks of the old file a rename replaces took the
+    rename 0.4 s for 600 MB here: a process of its own holds the old file
+    and frees it once the rename is done.  The new bytes are in place, this
+    process keeps nothing of the old file, and the holder is gone within a
+    second (it waits for nobody)."""
+    from spline_cli.writers import atomic
+
+    monkeypatch.setattr(atomic, "RELEASE_BYTES", 1)
+    target = tmp_path / "out.csv"
+    target.write_bytes(b"old\n" * 1000)
+    old = target.stat()
+    during, rename = [], os.replace
+
+    def replace(source, destination):
+        during.extend(holders(old.st_dev, old.st_ino))
+        deadline = time.monotonic() + 2.0
+        while during and os.path.realpath(f"/proc/{during[0]}/exe") != os.path.realpath(atomic._HOLDER):
+            assert time.monotonic() < deadline, "the holder is not cat"
+            time.sleep(0.005)
+        if during:  # its pipe, /dev/null twice and the old file: none of this process's (a pipe, the temporary file)
+            assert sorted(os.listdir(f"/proc/{during[0]}/fd")) == ["0", "1", "2", "3"]
+        rename(source, destination)
+
+    monkeypatch.setattr(os, "replace", replace)
+    with atomic.atomic_output(str(target)) as stream:
+        stream.write(b"new\n")
+    assert target.read_bytes() == b"new\n"
+    assert during and os.getpid() not in during  # another process held it across the rename
+    assert os.listdir(tmp_path) == ["out.csv"]
+    assert os.getpid() not in holders(old.st_dev, old.st_ino)
+    deadline = time.monotonic() + 2.0
+    while holders(old.st_dev, old.st_ino):
+        assert time.monotonic() < deadline, "the old file is still held"
+        time.sleep(0.01)
+    while atomic._HOLDERS:  # and reaped: no zombie stays behind in a long-lived process
+        assert time.monotonic() < deadline + 1.0, "the holder is not reaped"
+        atomic._reap_holders()
+        time.sleep(0.01)
+    with pytest.raises(ChildProcessError):
+        os.waitpid(during[0], os.WNOHANG)
+
+
+def test_a_small_or_linked_old_output_is_replaced_here(tmp_path, monkeypatch):
+    """No holder is started where the rename frees little (a small file) or nothing (another link holds it)."""
+    from spline_cli.writers import atomic
+
+    monkeypatch.setattr(os, "posix_spawn", lambda *args, **kwargs: pytest.fail("a holder was started"))
+    small = tmp_path / "small.csv"
+    small.write_bytes(b"old\n")
+    assert atomic.release_elsewhere(str(small)) is None
+    monkeypatch.setattr(atomic, "RELEASE_BYTES", 1)
+    os.link(small, tmp_path / "link.csv")
+    assert atomic.release_elsewhere(str(small)) is None
+    with atomic.atomic_output(str(small)) as stream:
+        stream.write(b"new\n")
+    assert (small.read_bytes(), (tmp_path / "link.csv").read_bytes()) == (b"new\n", b"old\n")

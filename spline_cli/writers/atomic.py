@@ -43,6 +43,8 @@ _TEMPORARY = re.compile(rf"\.{TEMPORARY_TAG}-(?P<host>[A-Za-z0-9-]*)\.(?P<pid>[0
 #: The temporary files this process has open now, and the directories it has swept.
 _LIVE: set[str] = set()
 _SWEPT: set[str] = set()
+#: The streams onto this process's temporary files that are open now (owns_file).
+_OWN: list[BinaryIO] = []
 #: The signals blocked while a temporary file is created and recorded (a handler sees it recorded or not at all).
 _BLOCKED = {getattr(signal, name) for name in ("SIGHUP", "SIGINT", "SIGTERM") if hasattr(signal, name)}
 
@@ -162,16 +164,27 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
     try:
         _unblock_signals(blocked)
         with os.fdopen(handle, "wb") as stream:
-            yield stream
+            _OWN.append(stream)
+            try:
+                yield stream
+            finally:
+                _OWN.remove(stream)
             # No fsync: the rename makes a failed or interrupted run harmless;
             # flushing every file to the disk would only cost time in batches.
-            stream.flush()
+            # Truncated where writing ended: texts written in place, then cut
+            # (writers.sampled.write_texts), leave nothing beyond it.
+            stream.truncate()
         try:
             mode = os.stat(target).st_mode & 0o7777
         except OSError:
             mode = 0o666 & ~_umask()
         os.chmod(temporary, mode)
-        os.replace(temporary, target)
+        releaser = release_elsewhere(target)
+        try:
+            os.replace(temporary, target)
+        finally:
+            if releaser is not None:
+                os.close(releaser)  # the old file's blocks are freed now, by the process holding it
     except OSError as error:
         _remove(temporary)
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
@@ -180,6 +193,91 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
         raise
     finally:
         _LIVE.discard(temporary)
+
+
+def owns_file(stream: object) -> bool:
+    """Whether ``stream`` is the temporary file of an atomic_output now
+    open: a regular file that this process alone writes, not appending, so
+    that texts can be written into it at offsets of their own (os.pwrite,
+    also by its worker processes: pipeline.parallel); standard output, a
+    descriptor the shell opened, a pipe or a device are not."""
+    return any(stream is own for own in _OWN)
+
+
+#: An old output at least this large is freed by another process (release_elsewhere).
+RELEASE_BYTES = 1 << 26
+
+
+def release_elsewhere(target: str) -> int | None:
+    """Freeing a large file that os.replace replaces takes the rename's
+    caller time (the file system returns every block: 0.4 s for 600 MB on
+    ext4), so an old output of RELEASE_BYTES or more is held open by a
+    process of its own, cat (posix_spawn: no copy of this process, whose
+    pages would count again in RSS), whose standard input is a pipe from
+    here: it closes the old file, and so frees it, once the descriptor
+    returned here is closed (after the rename) or this process ends.  It
+    holds nothing else (/dev/null as output; every other inheritable
+    descriptor closed), so no pipe's reader waits for it.  The rename
+    itself, and so what any reader sees, is unchanged.  None when there is
+    nothing to gain (a small file, or one with other links, whose blocks
+    the rename does not free) or no way to start it."""
+    _reap_holders()
+    try:
+        info = os.stat(target, follow_symlinks=False)
+    except OSError:
+        return None
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1 or info.st_size < RELEASE_BYTES \
+            or not hasattr(os, "posix_spawn") or not os.path.exists(_HOLDER):
+        return None
+    try:
+        inherited = [int(name) for name in os.listdir("/dev/fd") if name.isdigit()]
+    except OSError:
+        return None
+    try:
+        held = os.open(target, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
+        return None
+    reader, writer = os.pipe()  # neither inheritable
+    closing = []
+    for descriptor in inherited:
+        try:
+            if descriptor > 3 and os.get_inheritable(descriptor):
+                closing.append((os.POSIX_SPAWN_CLOSE, descriptor))
+        except OSError:  # the listing's own descriptor, closed by now
+            pass
+    try:
+        pid = os.posix_spawn(_HOLDER, [_HOLDER], {}, file_actions=[
+            (os.POSIX_SPAWN_DUP2, reader, 0),
+            (os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
+            (os.POSIX_SPAWN_OPEN, 2, os.devnull, os.O_WRONLY, 0),
+            (os.POSIX_SPAWN_DUP2, held, 3),
+            *closing,
+        ], setsigdef=tuple(_BLOCKED))
+    except OSError:
+        os.close(writer)
+        return None
+    finally:
+        os.close(held)
+        os.close(reader)
+    _HOLDERS.append(pid)
+    return writer
+
+
+#: What holds a replaced old file: cat, reading its standard input (a pipe from here) to the end.
+_HOLDER = "/bin/cat"
+#: The holders started and not yet reaped (each ends soon after its rename).
+_HOLDERS: list[int] = []
+
+
+def _reap_holders() -> None:
+    """Reap the holders that have ended (no zombie stays in a long-lived process)."""
+    for pid in list(_HOLDERS):
+        try:
+            done, _ = os.waitpid(pid, os.WNOHANG)
+        except ChildProcessError:
+            done = pid
+        if done:
+            _HOLDERS.remove(pid)
 
 
 #: The letters of a temporary file's random part (tempfile's: the _TEMPORARY pattern accepts them).
