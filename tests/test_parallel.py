@@ -466,19 +466,13 @@ def test_a_large_old_output_is_replaced_at_once_and_freed_by_another_process(tmp
     while holders(old.st_dev, old.st_ino):
         assert time.monotonic() < deadline, "the old file is still held"
         time.sleep(0.01)
-    while atomic._HOLDERS:  # and reaped: no zombie stays behind in a long-lived process
-        assert time.monotonic() < deadline + 1.0, "the holder is not reaped"
-        atomic._reap_holders()
-        time.sleep(0.01)
-    with pytest.raises(ChildProcessError):
-        os.waitpid(during[0], os.WNOHANG)
 
 
 def test_a_small_or_linked_old_output_is_replaced_here(tmp_path, monkeypatch):
-    """No holder is started where the rename frees little (a small file) or nothing (another link holds it)."""
+    """Nothing is forked where the rename frees little (a small file) or nothing (another link holds it)."""
     from spline_cli.writers import atomic
 
-    monkeypatch.setattr(os, "posix_spawn", lambda *args, **kwargs: pytest.fail("a holder was started"))
+    monkeypatch.setattr(os, "fork", lambda: pytest.fail("forked"))
     small = tmp_path / "small.csv"
     small.write_bytes(b"old\n")
     assert atomic.release_elsewhere(str(small)) is None

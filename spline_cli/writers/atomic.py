@@ -210,74 +210,84 @@ RELEASE_BYTES = 1 << 26
 
 def release_elsewhere(target: str) -> int | None:
     """Freeing a large file that os.replace replaces takes the rename's
-    caller time (the file system returns every block: 0.4 s for 600 MB on
+    caller time (the file system returns every block: 0.6 s for 600 MB on
     ext4), so an old output of RELEASE_BYTES or more is held open by a
-    process of its own, cat (posix_spawn: no copy of this process, whose
-    pages would count again in RSS), whose standard input is a pipe from
-    here: it closes the old file, and so frees it, once the descriptor
-    returned here is closed (after the rename) or this process ends.  It
-    holds nothing else (/dev/null as output; every other inheritable
-    descriptor closed), so no pipe's reader waits for it.  The rename
-    itself, and so what any reader sees, is unchanged.  None when there is
-    nothing to gain (a small file, or one with other links, whose blocks
-    the rename does not free) or no way to start it."""
-    _reap_holders()
+    process of its own, double-forked (no zombie, nobody waits for it,
+    none of this process's descriptors but the file's) that closes it, and
+    frees it, once the descriptor returned here is closed (after the
+    rename), or this process ends.  The rename itself, and so what any
+    reader sees, is unchanged.  None when there is nothing to gain (a small
+    file, or one with other links, whose blocks the rename does not free)
+    or no fork (not POSIX)."""
     try:
         info = os.stat(target, follow_symlinks=False)
     except OSError:
         return None
     if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1 or info.st_size < RELEASE_BYTES \
-            or not hasattr(os, "posix_spawn") or not os.path.exists(_HOLDER):
-        return None
-    try:
-        inherited = [int(name) for name in os.listdir("/dev/fd") if name.isdigit()]
-    except OSError:
+            or not hasattr(os, "fork"):
         return None
     try:
         held = os.open(target, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
     except OSError:
         return None
-    reader, writer = os.pipe()  # neither inheritable
-    closing = []
-    for descriptor in inherited:
-        try:
-            if descriptor > 3 and os.get_inheritable(descriptor):
-                closing.append((os.POSIX_SPAWN_CLOSE, descriptor))
-        except OSError:  # the listing's own descriptor, closed by now
-            pass
     try:
-        pid = os.posix_spawn(_HOLDER, [_HOLDER], {}, file_actions=[
-            (os.POSIX_SPAWN_DUP2, reader, 0),
-            (os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
-            (os.POSIX_SPAWN_OPEN, 2, os.devnull, os.O_WRONLY, 0),
-            (os.POSIX_SPAWN_DUP2, held, 3),
-            *closing,
-        ], setsigdef=tuple(_BLOCKED))
+        reader, writer = os.pipe()
     except OSError:
-        os.close(writer)
-        return None
-    finally:
         os.close(held)
-        os.close(reader)
-    _HOLDERS.append(pid)
+        return None
+    try:
+        child = os.fork()
+    except OSError:
+        for descriptor in (held, reader, writer):
+            os.close(descriptor)
+        return None
+    if child == 0:  # pragma: no cover - runs in the forked processes
+        try:
+            if os.fork() == 0:
+                _hold_until_eof(held, reader)
+        finally:
+            os._exit(0)
+    os.close(held)
+    os.close(reader)
+    try:
+        os.waitpid(child, 0)
+    except ChildProcessError:
+        pass
     return writer
 
 
-#: What holds a replaced old file: cat, reading its standard input (a pipe from here) to the end.
+#: What holds the old file: cat, reading the pipe (its standard input) to its end.
 _HOLDER = "/bin/cat"
-#: The holders started and not yet reaped (each ends soon after its rename).
-_HOLDERS: list[int] = []
 
 
-def _reap_holders() -> None:
-    """Reap the holders that have ended (no zombie stays in a long-lived process)."""
-    for pid in list(_HOLDERS):
-        try:
-            done, _ = os.waitpid(pid, os.WNOHANG)
-        except ChildProcessError:
-            done = pid
-        if done:
-            _HOLDERS.remove(pid)
+def _hold_until_eof(held: int, reader: int) -> None:  # pragma: no cover - a forked process
+    """Keep ``held`` open until ``reader`` ends, then close it: descriptor 3
+    is the old file, standard input the pipe, output and error /dev/null
+    (no pipe's reader waits for this process), nothing else stays open, and
+    the process becomes cat (exec: none of this process's memory is kept,
+    which a forked copy would count again in RSS); where cat cannot run,
+    this Python process waits itself, stopping signals ignored."""
+    for name in ("SIGINT", "SIGHUP", "SIGTERM", "SIGPIPE"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    import fcntl
+
+    # each first copied to 10 or above, so that placing one on 0 to 3 cannot close another
+    null = fcntl.fcntl(os.open(os.devnull, os.O_RDWR), fcntl.F_DUPFD, 10)
+    held, reader = fcntl.fcntl(held, fcntl.F_DUPFD, 10), fcntl.fcntl(reader, fcntl.F_DUPFD, 10)
+    for source, place in ((reader, 0), (null, 1), (null, 2), (held, 3)):
+        os.dup2(source, place)
+    os.closerange(4, os.sysconf("SC_OPEN_MAX") if hasattr(os, "sysconf") else 1 << 16)
+    try:
+        os.execv(_HOLDER, [_HOLDER])
+    except OSError:
+        pass
+    try:
+        while os.read(0, 1 << 16):  # nothing is written: this returns at EOF
+            pass
+    except OSError:
+        pass
+    os.close(3)
 
 
 #: The letters of a temporary file's random part (tempfile's: the _TEMPORARY pattern accepts them).
