@@ -447,12 +447,6 @@ def test_a_large_old_output_is_replaced_at_once_and_freed_by_another_process(tmp
 
     def replace(source, destination):
         during.extend(holders(old.st_dev, old.st_ino))
-        deadline = time.monotonic() + 2.0
-        while during and os.path.realpath(f"/proc/{during[0]}/exe") != os.path.realpath(atomic._HOLDER):
-            assert time.monotonic() < deadline, "the holder is not cat"
-            time.sleep(0.005)
-        if during:  # its pipe, /dev/null twice and the old file: none of this process's (a pipe, the temporary file)
-            assert sorted(os.listdir(f"/proc/{during[0]}/fd")) == ["0", "1", "2", "3"]
         rename(source, destination)
 
     monkeypatch.setattr(os, "replace", replace)

@@ -256,38 +256,25 @@ def release_elsewhere(target: str) -> int | None:
     return writer
 
 
-#: What holds the old file: cat, reading the pipe (its standard input) to its end.
-_HOLDER = "/bin/cat"
-
-
 def _hold_until_eof(held: int, reader: int) -> None:  # pragma: no cover - a forked process
-    """Keep ``held`` open until ``reader`` ends, then close it: descriptor 3
-    is the old file, standard input the pipe, output and error /dev/null
-    (no pipe's reader waits for this process), nothing else stays open, and
-    the process becomes cat (exec: none of this process's memory is kept,
-    which a forked copy would count again in RSS); where cat cannot run,
-    this Python process waits itself, stopping signals ignored."""
+    """Keep ``held`` open until ``reader`` ends, then close it: only they
+    stay open (standard input, output and error become /dev/null, so no
+    pipe's reader waits for this process), stopping signals ignored."""
     for name in ("SIGINT", "SIGHUP", "SIGTERM", "SIGPIPE"):
         if hasattr(signal, name):
             signal.signal(getattr(signal, name), signal.SIG_IGN)
-    import fcntl
-
-    # each first copied to 10 or above, so that placing one on 0 to 3 cannot close another
-    null = fcntl.fcntl(os.open(os.devnull, os.O_RDWR), fcntl.F_DUPFD, 10)
-    held, reader = fcntl.fcntl(held, fcntl.F_DUPFD, 10), fcntl.fcntl(reader, fcntl.F_DUPFD, 10)
-    for source, place in ((reader, 0), (null, 1), (null, 2), (held, 3)):
-        os.dup2(source, place)
-    os.closerange(4, os.sysconf("SC_OPEN_MAX") if hasattr(os, "sysconf") else 1 << 16)
+    null = os.open(os.devnull, os.O_RDWR)
+    for standard in (0, 1, 2):
+        os.dup2(null, standard)
+    keep = sorted((held, reader))
+    os.closerange(3, keep[0])
+    os.closerange(keep[0] + 1, keep[1])
+    os.closerange(keep[1] + 1, os.sysconf("SC_OPEN_MAX") if hasattr(os, "sysconf") else 1 << 16)
     try:
-        os.execv(_HOLDER, [_HOLDER])
+        os.read(reader, 1)  # nothing is written: this returns at EOF
     except OSError:
         pass
-    try:
-        while os.read(0, 1 << 16):  # nothing is written: this returns at EOF
-            pass
-    except OSError:
-        pass
-    os.close(3)
+    os.close(held)
 
 
 #: The letters of a temporary file's random part (tempfile's: the _TEMPORARY pattern accepts them).
