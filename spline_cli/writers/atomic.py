@@ -179,12 +179,7 @@ def atomic_output(path: str | None) -> Iterator[BinaryIO]:
         except OSError:
             mode = 0o666 & ~_umask()
         os.chmod(temporary, mode)
-        releaser = release_elsewhere(target)
-        try:
-            os.replace(temporary, target)
-        finally:
-            if releaser is not None:
-                os.close(releaser)  # the old file's blocks are freed now, by the process holding it
+        os.replace(temporary, target)
     except OSError as error:
         _remove(temporary)
         raise DataError(f"cannot write {path}: {error.strerror or error}") from None
@@ -202,79 +197,6 @@ def owns_file(stream: object) -> bool:
     also by its worker processes: pipeline.parallel); standard output, a
     descriptor the shell opened, a pipe or a device are not."""
     return any(stream is own for own in _OWN)
-
-
-#: An old output at least this large is freed by another process (release_elsewhere).
-RELEASE_BYTES = 1 << 26
-
-
-def release_elsewhere(target: str) -> int | None:
-    """Freeing a large file that os.replace replaces takes the rename's
-    caller time (the file system returns every block: 0.6 s for 600 MB on
-    ext4), so an old output of RELEASE_BYTES or more is held open by a
-    process of its own, double-forked (no zombie, nobody waits for it,
-    none of this process's descriptors but the file's) that closes it, and
-    frees it, once the descriptor returned here is closed (after the
-    rename), or this process ends.  The rename itself, and so what any
-    reader sees, is unchanged.  None when there is nothing to gain (a small
-    file, or one with other links, whose blocks the rename does not free)
-    or no fork (not POSIX)."""
-    try:
-        info = os.stat(target, follow_symlinks=False)
-    except OSError:
-        return None
-    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1 or info.st_size < RELEASE_BYTES \
-            or not hasattr(os, "fork"):
-        return None
-    try:
-        held = os.open(target, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
-    except OSError:
-        return None
-    try:
-        reader, writer = os.pipe()
-    except OSError:
-        os.close(held)
-        return None
-    try:
-        child = os.fork()
-    except OSError:
-        for descriptor in (held, reader, writer):
-            os.close(descriptor)
-        return None
-    if child == 0:  # pragma: no cover - runs in the forked processes
-        try:
-            if os.fork() == 0:
-                _hold_until_eof(held, reader)
-        finally:
-            os._exit(0)
-    os.close(held)
-    os.close(reader)
-    try:
-        os.waitpid(child, 0)
-    except ChildProcessError:
-        pass
-    return writer
-
-
-def _hold_until_eof(held: int, reader: int) -> None:  # pragma: no cover - a forked process
-    """Keep ``held`` open until ``reader`` ends, then close it: only they
-    stay open (standard input, output and error become /dev/null, so no
-    pipe's reader waits for this process), stopping signals ignored."""
-    for name in ("SIGINT", "SIGHUP", "SIGTERM", "SIGPIPE"):
-        if hasattr(signal, name):
-            signal.signal(getattr(signal, name), signal.SIG_IGN)
-    null = os.open(os.devnull, os.O_RDWR)
-    for standard in (0, 1, 2):
-        os.dup2(null, standard)
-    keep = sorted((held, reader))
-    os.closerange(3, keep[0])
-    os.closerange(keep[0] + 1, keep[1])
-    os.closerange(keep[1] + 1, os.sysconf("SC_OPEN_MAX") if hasattr(os, "sysconf") else 1 << 16)
-    try:
-        os.read(reader, 1)  # nothing is written: this returns at EOF
-    except OSError:
-        pass
-    os.close(held)
 
 
 #: The letters of a temporary file's random part (tempfile's: the _TEMPORARY pattern accepts them).
