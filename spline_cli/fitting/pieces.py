@@ -39,7 +39,7 @@ import numpy as np
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULT_CORNER_ANGLE
 from spline_cli.fitting.corners import Corners
-from spline_cli.fitting.schneider import RETRY, Fits, fit_runs, retry_runs
+from spline_cli.fitting.schneider import Fits, fit_runs, retry_runs, worth_retrying
 from spline_cli.model.numerics import norms
 
 #: Rows fitted on their own, end to end: a joint at the seam between two,
@@ -292,7 +292,7 @@ def _try_lengths(chunks: list[_Chunk], requests: list[tuple[int, int]], window: 
         for (index, length), ok, error in zip(members, fits.ok.tolist(), fits.error.tolist(), strict=True):
             if ok:
                 longest[index] = max(longest[index], length)
-            elif error <= RETRY * tolerance:
+            elif worth_retrying(np.array([error]), np.array([length]), tolerance)[0]:
                 close.append((index, length, error))
     again = [(index, length) for index, length, _ in close if length > longest[index]]
     for members in _by_size(again):

@@ -37,8 +37,12 @@ ITERATIONS = 8
 #: "iteration error" is 4 E): only a matter of speed.
 HOPELESS_FIRST = 64.0
 HOPELESS = 8.0
-#: A run with a free tangent left within this many tolerances is tried again as Schneider does it.
+#: A run with a free tangent left within this many tolerances is tried again as Schneider does it,
 RETRY = 4.0
+#: ... if it has at most this many points: Schneider's tangents come from the neighbouring
+#: points, which on longer runs of noisy data point anywhere (measured on bench/fit_data.py's
+#: wave: 14 of 578 retries of runs over 128 points succeeded, at a third of the fit's time).
+RETRY_POINTS = 32
 #: ... and a run that improves by less than this factor over two solves.
 STALLED = 0.98
 #: The weight of the distance along the curve against the distance across
@@ -125,6 +129,11 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     return fits
 
 
+def worth_retrying(error: np.ndarray, lengths: np.ndarray, tolerance: float) -> np.ndarray:
+    """Which failed runs (errors and lengths, (C,) each) retry_runs tries again (if a tangent is free)."""
+    return (error <= RETRY * tolerance) & (lengths <= RETRY_POINTS)
+
+
 def retry_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tangents: np.ndarray,
                end_tangents: np.ndarray, fits: Fits) -> Fits:
     """``fits`` (of fit_runs(..., retry=False) on the same runs) with every
@@ -140,7 +149,7 @@ def retry_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_ta
     lengths = np.asarray(lengths, dtype=np.int64)
     start_fixed = np.isfinite(start_tangents).all(axis=1)
     end_fixed = np.isfinite(end_tangents).all(axis=1)
-    retry = ~fits.ok & (fits.error <= RETRY * tolerance) & ~(start_fixed & end_fixed)
+    retry = ~fits.ok & worth_retrying(fits.error, lengths, tolerance) & ~(start_fixed & end_fixed)
     if not retry.any():
         return fits
     best_ok, best, best_error = fits.ok.copy(), fits.controls.copy(), fits.error.copy()
