@@ -32,11 +32,11 @@ from spline_cli.model.numerics import norms, sequential_sum, sum_of_products
 
 #: Least-squares solves (each followed by Newton steps) per run, at most.
 ITERATIONS = 8
-#: A run whose error after its second solve exceeds this many tolerances,
-#: or after a later one HOPELESS, is given up (Schneider's
-#: "iteration error" is 4 E): only a matter of speed.
-HOPELESS_FIRST = 64.0
-HOPELESS = 8.0
+#: A run whose error after solve k (0, 1, ...; the last entry for the rest)
+#: exceeds HOPELESS[k] tolerances is given up: only a matter of speed, and
+#: of a run's outcome where Newton's steps would have brought it within the
+#: tolerance after all.
+HOPELESS = (6.0, 6.0, 4.0, 2.0, 1.5)
 #: A run with a free tangent left within this many tolerances is tried again as Schneider does it,
 RETRY = 4.0
 #: ... if it has at most this many points: Schneider's tangents come from the neighbouring
@@ -89,6 +89,7 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     the runs whose outcome it still needs (the same result).
     """
     lengths = np.asarray(lengths, dtype=np.int64)
+    all_data, all_lengths = data, lengths
     count, width, dims = data.shape
     rows = np.arange(count)
     inside = np.arange(width)[None, :] < lengths[:, None]
@@ -101,7 +102,7 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     best_ok = np.zeros(count, dtype=bool)
     best_error = np.full(count, np.inf)
     best = np.zeros((count, 4, dims))
-    active = np.ones(count, dtype=bool)
+    live = rows  # the runs still iterated: the arrays below hold only these, as wide as the longest
     previous = np.full(count, np.inf)
     limit = tolerance * tolerance
     controls = best
@@ -111,21 +112,29 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
         u, squared = _newton(controls, u, data, inside, lengths, guarded=not schneider)
         squared = squared * weight
         worst = np.max(squared, axis=1)
-        better = active & (worst < best_error * best_error)
-        best_error = np.where(better, np.sqrt(worst), best_error)
-        best[better] = controls[better]
-        good = active & (worst <= limit)
-        best_ok |= good
-        hopeless = np.inf if iteration == 0 else HOPELESS_FIRST if iteration == 1 else HOPELESS
-        active &= ~good & (worst <= (hopeless * hopeless) * limit)
+        better = worst < best_error[live] * best_error[live]
+        best_error[live[better]] = np.sqrt(worst[better])
+        best[live[better]] = controls[better]
+        good = worst <= limit
+        best_ok[live[good]] = True
+        hopeless = HOPELESS[min(iteration, len(HOPELESS) - 1)]
+        active = ~good & (worst <= (hopeless * hopeless) * limit)
         if iteration % 2 == 1:
             active &= worst < (STALLED * STALLED) * previous
             previous = worst
         if not active.any():
             break
+        if not active.all():  # drop the runs that are done, and the columns only they needed
+            live, previous = live[active], previous[active]
+            lengths = lengths[active]
+            width = int(lengths.max())
+            data, u = data[active, :width], u[active, :width]
+            inside, weight = inside[active, :width], weight[active, :width]
+            first, last, chord, controls = first[active], last[active], chord[active], controls[active]
+            shape = shape.take(active)
     fits = Fits(best_ok, best, best_error)
     if retry and not schneider:
-        fits = retry_runs(data, lengths, tolerance, start_tangents, end_tangents, fits)
+        fits = retry_runs(all_data, all_lengths, tolerance, start_tangents, end_tangents, fits)
     return fits
 
 
@@ -193,6 +202,14 @@ class _Shape:
         self.start = _directions(start_tangents, self.start_fixed, dims)
         self.end = _directions(-end_tangents, self.end_fixed, dims)
         self.start_tangents, self.end_tangents = start_tangents, -end_tangents
+
+    def take(self, chosen: np.ndarray) -> _Shape:
+        """The shape of the runs ``chosen`` (a (C,) mask or indices) only."""
+        part = object.__new__(_Shape)
+        part.start_fixed, part.end_fixed = self.start_fixed[chosen], self.end_fixed[chosen]
+        part.start, part.end = self.start[chosen], self.end[chosen]
+        part.start_tangents, part.end_tangents = self.start_tangents[chosen], self.end_tangents[chosen]
+        return part
 
 
 def _directions(tangents: np.ndarray, fixed: np.ndarray, dims: int) -> np.ndarray:
