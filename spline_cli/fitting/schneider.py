@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from spline_cli.model.numerics import norms, sequential_sum, sum_of_products
+from spline_cli.model.numerics import norms, sum_of_products
 
 #: Least-squares solves (each followed by Newton steps) per run, at most.
 ITERATIONS = 8
@@ -97,7 +97,9 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     first, last = data[:, 0], data[rows, lengths - 1]
     chord = norms(last - first)
     u = _chord_parameters(data, inside, lengths)
+    basis = bernstein(u)
     shape = _Shape(start_tangents, end_tangents, dims)
+    coordinates = [np.ascontiguousarray(data[..., axis]) for axis in range(dims)]  # (C, L) each
 
     best_ok = np.zeros(count, dtype=bool)
     best_error = np.full(count, np.inf)
@@ -108,8 +110,8 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     controls = best
     for iteration in range(ITERATIONS):
         along = None if iteration == 0 or schneider else _unit_tangents(controls, u)
-        controls = _least_squares(u, weight, data, first, last, chord, shape, along)
-        u, squared = _newton(controls, u, data, inside, lengths, guarded=not schneider)
+        controls = _least_squares(basis, weight, coordinates, first, last, chord, shape, along)
+        u, basis, squared = _newton(controls, u, basis, coordinates, inside, lengths, guarded=not schneider)
         squared = squared * weight
         worst = np.max(squared, axis=1)
         better = worst < best_error[live] * best_error[live]
@@ -128,7 +130,8 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
             live, previous = live[active], previous[active]
             lengths = lengths[active]
             width = int(lengths.max())
-            data, u = data[active, :width], u[active, :width]
+            coordinates = [values[active, :width] for values in coordinates]
+            u, basis = u[active, :width], tuple(values[active, :width] for values in basis)
             inside, weight = inside[active, :width], weight[active, :width]
             first, last, chord, controls = first[active], last[active], chord[active], controls[active]
             shape = shape.take(active)
@@ -233,39 +236,67 @@ def _transposed_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return total
 
 
-def _least_squares(u: np.ndarray, weight: np.ndarray, data: np.ndarray, first: np.ndarray, last: np.ndarray,
-                   chord: np.ndarray, shape: _Shape, along: np.ndarray | None = None) -> np.ndarray:
+def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinates: list[np.ndarray],
+                   first: np.ndarray, last: np.ndarray, chord: np.ndarray, shape: _Shape,
+                   along: list[np.ndarray] | None = None) -> np.ndarray:
     """The Bézier controls (C, 4, dims) minimising sum_i w_i |B(u_i) - d_i|^2
-    with P0 = first, P3 = last, under the tangent constraints.  A fixed
-    tangent whose length comes out too short or negative is set to a third
-    of the chord (Schneider's fallback) and the other end solved again."""
-    count, _, dims = data.shape
-    b0, b1, b2, b3 = bernstein(u)
+    with P0 = first, P3 = last, under the tangent constraints: basis the
+    Bernstein polynomials at the parameters u (bernstein(u), (C, L) each),
+    coordinates the points' (C, L) one per axis, along (one per axis) the
+    unit tangents whose distance weighs TANGENTIAL.  A fixed tangent whose
+    length comes out too short or negative is set to a third of the chord
+    (Schneider's fallback) and the other end solved again."""
+    count, dims = first.shape
+    b0, b1, b2, b3 = basis
     b1w, b2w = b1 * weight, b2 * weight
     # residual of y = 0 (P1 = P0, P2 = P3): c_i = d_i - (b0 + b1) P0 - (b2 + b3) P3
-    residual = data - (b0 + b1)[..., None] * first[:, None, :] - (b2 + b3)[..., None] * last[:, None, :]
+    near_first, near_last = b0 + b1, b2 + b3
+    residual = [coordinates[axis] - near_first * first[:, axis, None] - near_last * last[:, axis, None]
+                for axis in range(dims)]
     m1, m2 = shape.start, shape.end
+    # every sum along the points in one sequential accumulate: the terms are written into rows of one array
     if along is None:  # point distance: W_i = I
-        s11, s12, s22 = sequential_sum(b1w * b1), sequential_sum(b1w * b2), sequential_sum(b2w * b2)
-        w11 = s11[:, None, None] * np.eye(dims)
-        w12 = s12[:, None, None] * np.eye(dims)
-        w22 = s22[:, None, None] * np.eye(dims)
+        terms = np.empty((3 + 2 * dims, *b1.shape))
+        np.multiply(b1w, b1, out=terms[0])
+        np.multiply(b1w, b2, out=terms[1])
+        np.multiply(b2w, b2, out=terms[2])
         weighted = residual
     else:  # mostly the distance across the curve: W_i = I - (1 - TANGENTIAL) t_i t_i^T
         shrink = 1.0 - TANGENTIAL
         b11, b12, b22 = b1w * b1, b1w * b2, b2w * b2
-        s11 = sequential_sum(b11)
-        s22 = sequential_sum(b22)
-        w11, w12, w22 = (np.empty((count, dims, dims)) for _ in range(3))
+        terms = np.empty((2 + 3 * dims * dims + 2 * dims, *b1.shape))
+        terms[0], terms[1] = b11, b22
+        row = 2
         for a in range(dims):
             for b in range(dims):  # (shrink along_a) along_b: not exactly symmetric, all dims^2 computed
-                w = (1.0 if a == b else 0.0) - shrink * along[..., a] * along[..., b]
-                w11[:, a, b] = sequential_sum(b11 * w)
-                w12[:, a, b] = sequential_sum(b12 * w)
-                w22[:, a, b] = sequential_sum(b22 * w)
-        weighted = residual - shrink * sum_of_products(along, residual)[..., None] * along
-    r1 = np.stack([sequential_sum(b1w * weighted[..., axis]) for axis in range(dims)], axis=-1)
-    r2 = np.stack([sequential_sum(b2w * weighted[..., axis]) for axis in range(dims)], axis=-1)
+                w = (1.0 if a == b else 0.0) - shrink * along[a] * along[b]
+                np.multiply(b11, w, out=terms[row])
+                np.multiply(b12, w, out=terms[row + 1])
+                np.multiply(b22, w, out=terms[row + 2])
+                row += 3
+        across = along[0] * residual[0]
+        for axis in range(1, dims):
+            across = across + along[axis] * residual[axis]
+        projected = shrink * across
+        weighted = [residual[axis] - projected * along[axis] for axis in range(dims)]
+    rows = terms.shape[0] - 2 * dims
+    for axis in range(dims):
+        np.multiply(b1w, weighted[axis], out=terms[rows + axis])
+        np.multiply(b2w, weighted[axis], out=terms[rows + dims + axis])
+    sums = np.add.accumulate(terms, axis=2)[:, :, -1]  # (terms, C), each summed in order
+    if along is None:
+        s11, s12, s22 = sums[0], sums[1], sums[2]
+        w11 = s11[:, None, None] * np.eye(dims)
+        w12 = s12[:, None, None] * np.eye(dims)
+        w22 = s22[:, None, None] * np.eye(dims)
+    else:
+        s11, s22 = sums[0], sums[1]
+        blocks = sums[2:rows].reshape(dims, dims, 3, count)
+        w11 = np.moveaxis(blocks[:, :, 0], 2, 0)
+        w12 = np.moveaxis(blocks[:, :, 1], 2, 0)
+        w22 = np.moveaxis(blocks[:, :, 2], 2, 0)
+    r1 = sums[rows : rows + dims].T
+    r2 = sums[rows + dims :].T
     size = 2 * dims
     normal = np.zeros((count, size, size))
     normal[:, :dims, :dims] = _transposed_product(m1, _product(w11, m1))
@@ -363,12 +394,34 @@ def _first_axis(values: np.ndarray, dims: int) -> np.ndarray:
     return rows
 
 
-def _unit_tangents(controls: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The curve's unit tangents at u: (C, L, dims) (0 where B' = 0)."""
-    velocity = evaluate(controls, u, 1)
-    speed = norms(velocity)
+def _unit_tangents(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
+    """The curve's unit tangents at u, one (C, L) array per axis (0 where B' = 0)."""
+    velocity = _derivative(controls, u)
+    squares = velocity[0] * velocity[0]
+    for axis in range(1, len(velocity)):
+        squares = squares + velocity[axis] * velocity[axis]
+    with np.errstate(over="ignore", invalid="ignore"):
+        speed = np.sqrt(squares)
+    unsafe = ~((speed > 1e-150) & (speed < 1e150))
+    if unsafe.any():  # numerics.norms' scaled sum there
+        speed[unsafe] = norms(np.stack([values[unsafe] for values in velocity], axis=-1))
+    moving = speed > 0.0
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where((speed > 0.0)[..., None], velocity / speed[..., None], 0.0)
+        return [np.where(moving, values / speed, 0.0) for values in velocity]
+
+
+def _derivative(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
+    """B'(u) of each run's Bézier at its own parameters, one (C, L) array per axis (as evaluate)."""
+    v = 1.0 - u
+    weights = (v * v, 2.0 * v * u, u * u)
+    result = []
+    for axis in range(controls.shape[2]):
+        steps = controls[:, 1:, axis] - controls[:, :-1, axis]
+        total = weights[0] * steps[:, 0, None]
+        total = total + weights[1] * steps[:, 1, None]
+        total = total + weights[2] * steps[:, 2, None]
+        result.append(3.0 * total)
+    return result
 
 
 def _unit(vectors: np.ndarray) -> np.ndarray:
@@ -406,28 +459,51 @@ def evaluate(controls: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.nda
     return result
 
 
-def _newton(controls: np.ndarray, u: np.ndarray, data: np.ndarray, inside: np.ndarray,
-            lengths: np.ndarray, guarded: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def _newton(controls: np.ndarray, u: np.ndarray, basis: tuple[np.ndarray, ...], coordinates: list[np.ndarray],
+            inside: np.ndarray, lengths: np.ndarray,
+            guarded: bool = True) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
     """One Newton step of each parameter towards the nearest point of the
     curve: u - f / f' with f = (B - d) . B', f' = B' . B' + (B - d) . B''
     (Schneider's NewtonRaphsonRootFind), kept in [0, 1]; ``guarded``: a
     step that does not bring its point closer is not taken; the end
-    parameters stay 0 and 1.  Returns the parameters and each point's
-    squared distance to the curve there, (C, L) both."""
-    offset = evaluate(controls, u) - data
-    first = evaluate(controls, u, 1)
-    second = evaluate(controls, u, 2)
-    numerator = sum_of_products(offset, first)
-    denominator = sum_of_products(first, first) + sum_of_products(offset, second)
+    parameters stay 0 and 1.  basis: bernstein(u); coordinates: the
+    points, (C, L) per axis.  Returns the parameters, their basis and each
+    point's squared distance to the curve there, (C, L) all.
+
+    Each value is computed with the operations, in the order, of evaluate
+    and numerics.sum_of_products, a coordinate at a time."""
+    t = u
+    v = 1.0 - t
+    slope_weights = (v * v, 2.0 * v * t, t * t)
+    numerator = tangent_square = curving = before = None
+    for axis, values in enumerate(coordinates):
+        p0, p1, p2, p3 = (controls[:, k, axis, None] for k in range(4))
+        point = basis[0] * p0 + basis[1] * p1 + basis[2] * p2 + basis[3] * p3
+        slope = slope_weights[0] * (p1 - p0) + slope_weights[1] * (p2 - p1) + slope_weights[2] * (p3 - p2)
+        slope = 3.0 * slope
+        bend = 6.0 * (v * (p2 - 2.0 * p1 + p0) + t * (p3 - 2.0 * p2 + p1))
+        offset = point - values
+        if numerator is None:
+            numerator, tangent_square, curving, before = offset * slope, slope * slope, offset * bend, offset * offset
+        else:
+            numerator = numerator + offset * slope
+            tangent_square = tangent_square + slope * slope
+            curving = curving + offset * bend
+            before = before + offset * offset
+    denominator = tangent_square + curving
     with np.errstate(all="ignore"):
         moved = np.clip(u - numerator / denominator, 0.0, 1.0)
     moved = np.where(np.isfinite(moved) & (denominator > 0.0) & inside, moved, u)
     moved[:, 0] = 0.0
     moved[np.arange(u.shape[0]), lengths - 1] = 1.0
-    after_offset = evaluate(controls, moved) - data
-    after = sum_of_products(after_offset, after_offset)
+    moved_basis = bernstein(moved)
+    after = None
+    for axis, values in enumerate(coordinates):
+        p0, p1, p2, p3 = (controls[:, k, axis, None] for k in range(4))
+        offset = moved_basis[0] * p0 + moved_basis[1] * p1 + moved_basis[2] * p2 + moved_basis[3] * p3 - values
+        after = offset * offset if after is None else after + offset * offset
     if guarded:
-        before = sum_of_products(offset, offset)
         closer = after <= before
-        return np.where(closer, moved, u), np.where(closer, after, before)
-    return moved, after
+        kept = tuple(np.where(closer, new, old) for new, old in zip(moved_basis, basis, strict=True))
+        return np.where(closer, moved, u), kept, np.where(closer, after, before)
+    return moved, moved_basis, after
