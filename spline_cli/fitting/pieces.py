@@ -48,9 +48,9 @@ CHUNK = 4096
 #: Chunks grown together, one batch of fits for all of them each round: enough to fill a
 #: batch (BATCH_POINTS) with the one or two runs each chunk tries a round; with 16 chunks the
 #: batches were a third full and numpy's cost per call, not per point, took half the time.
-GROUP = 64
+GROUP = 256
 #: Points (runs x their length) fitted in one batch at most: its arrays stay a few MB.
-BATCH_POINTS = 1 << 14
+BATCH_POINTS = 1 << 16
 #: The run length tried first (then the length of the previous piece).
 FIRST_GUESS = 16
 #: Run lengths tried at once: a geometric spread around the guess.
@@ -230,7 +230,11 @@ class _Chunk:
             low, high = best, min(failed)
             if high - low <= 1:
                 return set()
-            wanted = set(np.linspace(low, high, min(REFINE, high - low - 1) + 2)[1:-1].round().astype(int).tolist())
+            if REFINE == 1:  # the midpoint, rounded half to even (as numpy rounds the linspace below)
+                wanted = {round((low + high) / 2)}
+            else:
+                spaced = np.linspace(low, high, min(REFINE, high - low - 1) + 2)[1:-1]
+                wanted = set(spaced.round().astype(int).tolist())
         return {length for length in wanted if length not in self.tried}
 
     def accept(self) -> None:

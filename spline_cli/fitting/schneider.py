@@ -34,17 +34,19 @@ from spline_cli.model.numerics import norms, sum_of_products
 ITERATIONS = 8
 #: A run whose error after solve k (0, 1, ...; the last entry for the rest)
 #: exceeds HOPELESS[k] tolerances is given up: only a matter of speed, and
-#: of a run's outcome where Newton's steps would have brought it within the
-#: tolerance after all.
-HOPELESS = (6.0, 6.0, 4.0, 2.0, 1.5)
+#: of a run's outcome where more solves would have brought it within the
+#: tolerance after all.  Points of one cubic at E = 1e-4 converge from 4-8 E
+#: at the third solve (tests/test_fit.py); on the noisy wave of
+#: bench/fit_data.py no run that ends within E is above 1.4 E at the fourth.
+HOPELESS = (np.inf, 64.0, 8.0, 2.0, 1.5)
+#: ... and a run that improves by less than this factor over two solves.
+STALLED = 0.98
 #: A run with a free tangent left within this many tolerances is tried again as Schneider does it,
 RETRY = 4.0
 #: ... if it has at most this many points: Schneider's tangents come from the neighbouring
 #: points, which on longer runs of noisy data point anywhere (measured on bench/fit_data.py's
 #: wave: 14 of 578 retries of runs over 128 points succeeded, at a third of the fit's time).
 RETRY_POINTS = 32
-#: ... and a run that improves by less than this factor over two solves.
-STALLED = 0.98
 #: The weight of the distance along the curve against the distance across
 #: it, after the first solve (squared distance minimisation, in the form of
 #: Wang, Pottmann and Liu 2006: the tangent distance plus a little of the
