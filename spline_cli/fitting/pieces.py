@@ -39,7 +39,7 @@ import numpy as np
 from spline_cli.common.errors import DataError
 from spline_cli.common.names import DEFAULT_CORNER_ANGLE
 from spline_cli.fitting.corners import Corners
-from spline_cli.fitting.schneider import Fits, fit_runs, retry_runs, worth_retrying
+from spline_cli.fitting.schneider import Fits, fit_run_batches, retry_runs, worth_retrying
 from spline_cli.model.numerics import norms
 
 #: Rows fitted on their own, end to end: a joint at the seam between two,
@@ -64,6 +64,7 @@ REACH_ALL = 4
 REFINE = 1
 #: Search rounds per piece (each one batch of fits); bisecting a gap of 2^k lengths takes k.
 ROUNDS = 16
+BUCKETS = 0.5
 
 
 @dataclass
@@ -275,24 +276,20 @@ def _grow_together(chunks: list[_Chunk], window: np.ndarray, low: int, rows: _Ro
 
 def _try_lengths(chunks: list[_Chunk], requests: list[tuple[int, int]], window: np.ndarray, low: int,
                  tolerance: float, dims: int) -> None:
-    """Fit every requested run (chunk index, length) whose outcome the
-    search can still use, batched by size, the longest first.
-
-    The search of a chunk takes its longest run within the tolerance and
-    looks only above it, so a run shorter than one of the same chunk that
-    fits already is not fitted at all, and a run that comes close is tried
-    again (schneider.retry_runs) only where it is longer than every fit of
-    its chunk this round: what the search sees is what fitting and retrying
-    every request would give.
+    """Fit every requested run (chunk index, length), batched by size and
+    iterated together (schneider.fit_run_batches), then try again
+    (schneider.retry_runs) the runs that came close where they are longer
+    than every fit of their chunk this round: the search of a chunk takes
+    its longest run within the tolerance and looks only above it, so what
+    it sees is what fitting and retrying every request would give.
     """
     free = np.full(dims, np.nan)
     longest = {index: 0 for index, _ in requests}  # the longest run within the tolerance, per chunk
     close: list[tuple[int, int, float]] = []  # failed runs, with their error bound
-    for members in _by_size(requests):
-        members = [(index, length) for index, length in members if length > longest[index]]
-        if not members:
-            continue
-        fits = _try_batch(chunks, members, window, low, tolerance, free, None)
+    batches = _by_size(requests)
+    inputs = [_batch_inputs(chunks, members, window, low, free) for members in batches]
+    for members, fits in zip(batches, fit_run_batches(inputs, tolerance), strict=True):
+        _record(chunks, members, fits)
         for (index, length), ok, error in zip(members, fits.ok.tolist(), fits.error.tolist(), strict=True):
             if ok:
                 longest[index] = max(longest[index], length)
@@ -303,8 +300,12 @@ def _try_lengths(chunks: list[_Chunk], requests: list[tuple[int, int]], window: 
         members = [(index, length) for index, length in members if length > longest[index]]
         if not members:
             continue
-        errors = [chunks[index].errors[length] for index, length in members]
-        fits = _try_batch(chunks, members, window, low, tolerance, free, np.array(errors))
+        data, lengths, starts, ends = _batch_inputs(chunks, members, window, low, free)
+        failed = Fits(np.zeros(len(members), dtype=bool),
+                      np.array([chunks[index].tried[length][1] for index, length in members]),
+                      np.array([chunks[index].errors[length] for index, length in members]))
+        fits = retry_runs(data, lengths, tolerance, starts, ends, failed)
+        _record(chunks, members, fits)
         for (index, length), ok in zip(members, fits.ok.tolist(), strict=True):
             if ok:
                 longest[index] = max(longest[index], length)
@@ -316,45 +317,41 @@ def _by_size(requests: list[tuple[int, int]]) -> list[list[tuple[int, int]]]:
     batches first and each batch longest first."""
     batches = []
     ordered = sorted(requests, key=lambda request: -request[1])
-    buckets = [int(np.ceil(np.log2(length))) for _, length in ordered]
+    buckets = [int(np.ceil(BUCKETS * np.log2(length))) for _, length in ordered]
     position = 0
     while position < len(ordered):
         bucket = buckets[position]
         stop = position
         while stop < len(ordered) and buckets[stop] == bucket:
             stop += 1
-        per_batch = max(1, BATCH_POINTS >> bucket)
+        per_batch = max(1, int(BATCH_POINTS / 2.0 ** (bucket / BUCKETS)))
         batches += [ordered[first : min(stop, first + per_batch)] for first in range(position, stop, per_batch)]
         position = stop
     return batches
 
 
-def _try_batch(chunks: list[_Chunk], chosen: list[tuple[int, int]], window: np.ndarray, low: int,
-               tolerance: float, free: np.ndarray, errors: np.ndarray | None) -> Fits:
-    """One batch of fit_runs without its retry (errors None), or of
-    retry_runs on runs that failed with these ``errors``: the runs (chunk
-    index, length) chosen, their outcomes recorded in their chunks."""
+def _batch_inputs(chunks: list[_Chunk], chosen: list[tuple[int, int]], window: np.ndarray, low: int,
+                  free: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """fit_runs' data (C, L, dims), lengths, start and end tangents of the
+    runs (chunk index, length) chosen."""
     lengths = np.array([length for _, length in chosen])
     width = int(lengths.max())
     offsets = np.array([chunks[index].position - low for index, _ in chosen])
     rows = np.minimum(offsets[:, None] + np.arange(width)[None, :], window.shape[0] - 1)
-    data = window[rows]
     starts = np.array([free if chunks[index].tangent is None else chunks[index].tangent for index, _ in chosen])
     ends = []
     for index, length in chosen:
         tangent = chunks[index].end_tangent_of(length)
         ends.append(free if tangent is None else tangent)
-    if errors is None:
-        fits: Fits = fit_runs(data, lengths, tolerance, starts, np.array(ends), retry=False)
-    else:
-        failed = Fits(np.zeros(len(chosen), dtype=bool),
-                      np.array([chunks[index].tried[length][1] for index, length in chosen]), errors)
-        fits = retry_runs(data, lengths, tolerance, starts, np.array(ends), failed)
+    return window[rows], lengths, starts, np.array(ends)
+
+
+def _record(chunks: list[_Chunk], chosen: list[tuple[int, int]], fits: Fits) -> None:
+    """The outcomes of the runs (chunk index, length) chosen, in their chunks."""
     for (index, length), ok, controls, error in zip(chosen, fits.ok.tolist(), fits.controls, fits.error.tolist(),
                                                     strict=True):
         chunks[index].tried[length] = (ok, controls)
         chunks[index].errors[length] = error
-    return fits
 
 
 def _leaving_direction(piece: np.ndarray) -> np.ndarray:

@@ -90,57 +90,141 @@ def fit_runs(data: np.ndarray, lengths: np.ndarray, tolerance: float, start_tang
     (retry_runs); without it, the caller may call retry_runs itself on
     the runs whose outcome it still needs (the same result).
     """
-    lengths = np.asarray(lengths, dtype=np.int64)
-    all_data, all_lengths = data, lengths
-    count, width, dims = data.shape
-    rows = np.arange(count)
-    inside = np.arange(width)[None, :] < lengths[:, None]
-    weight = inside.astype(float)
-    first, last = data[:, 0], data[rows, lengths - 1]
-    chord = norms(last - first)
-    u = _chord_parameters(data, inside, lengths)
-    basis = bernstein(u)
-    shape = _Shape(start_tangents, end_tangents, dims)
-    coordinates = [np.ascontiguousarray(data[..., axis]) for axis in range(dims)]  # (C, L) each
+    (fits,) = fit_run_batches([(data, lengths, start_tangents, end_tangents)], tolerance, schneider)
+    if retry and not schneider:
+        fits = retry_runs(data, lengths, tolerance, start_tangents, end_tangents, fits)
+    return fits
 
-    best_ok = np.zeros(count, dtype=bool)
-    best_error = np.full(count, np.inf)
-    best = np.zeros((count, 4, dims))
-    live = rows  # the runs still iterated: the arrays below hold only these, as wide as the longest
-    previous = np.full(count, np.inf)
+
+def fit_run_batches(batches: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]], tolerance: float,
+                    schneider: bool = False) -> list[Fits]:
+    """fit_runs(data, lengths, tolerance, start_tangents, end_tangents,
+    schneider, retry=False) of each batch, the batches iterated together:
+    where the runs still iterated in several of them are few (under
+    MERGE_POINTS points), they go on as one batch, so that numpy's cost per
+    call is not paid over and over for a few runs.  A run's outcome depends
+    only on its own data (its padding weighs nothing), not on its company."""
+    offsets = np.cumsum([0] + [len(lengths) for _, lengths, _, _ in batches])
+    total, dims = int(offsets[-1]), batches[0][0].shape[2]
+    best_ok = np.zeros(total, dtype=bool)
+    best_error = np.full(total, np.inf)
+    best = np.zeros((total, 4, dims))
+    states = [_Runs(data, np.asarray(lengths, dtype=np.int64), starts, ends, np.arange(offsets[k], offsets[k + 1]))
+              for k, (data, lengths, starts, ends) in enumerate(batches)]
     limit = tolerance * tolerance
-    controls = best
     for iteration in range(ITERATIONS):
-        along = None if iteration == 0 or schneider else _unit_tangents(controls, u)
-        controls = _least_squares(basis, weight, coordinates, first, last, chord, shape, along)
-        u, basis, squared = _newton(controls, u, basis, coordinates, inside, lengths, guarded=not schneider)
-        squared = squared * weight
-        worst = np.max(squared, axis=1)
-        better = worst < best_error[live] * best_error[live]
-        best_error[live[better]] = np.sqrt(worst[better])
-        best[live[better]] = controls[better]
+        for state in states:
+            state.step(iteration, schneider, limit, best_ok, best, best_error)
+        states = _merged([state for state in states if state.ids.size])
+        if not states:
+            break
+    return [Fits(best_ok[offsets[k] : offsets[k + 1]], best[offsets[k] : offsets[k + 1]],
+                 best_error[offsets[k] : offsets[k + 1]]) for k in range(len(batches))]
+
+
+#: Batches whose runs still iterated hold fewer points than this go on as one.
+MERGE_POINTS = 1 << 13
+
+
+class _Runs:
+    """The runs of a batch still iterated, and their state: ids (their
+    rows in fit_run_batches' results), lengths, the points per axis (C, L),
+    parameters u with their Bernstein basis, the controls of the last solve,
+    and the error at the last odd solve (the stall test's)."""
+
+    def __init__(self, data: np.ndarray, lengths: np.ndarray, start_tangents: np.ndarray,
+                 end_tangents: np.ndarray, ids: np.ndarray) -> None:
+        count, width, dims = data.shape
+        self.ids, self.lengths = ids, lengths
+        self.inside = np.arange(width)[None, :] < lengths[:, None]
+        self.weight = self.inside.astype(float)
+        self.first, self.last = data[:, 0], data[np.arange(count), lengths - 1]
+        self.chord = norms(self.last - self.first)
+        self.u = _chord_parameters(data, self.inside, lengths)
+        self.basis = bernstein(self.u)
+        self.shape = _Shape(start_tangents, end_tangents, dims)
+        self.coordinates = [np.ascontiguousarray(data[..., axis]) for axis in range(dims)]
+        self.controls = np.zeros((count, 4, dims))
+        self.previous = np.full(count, np.inf)
+
+    def step(self, iteration: int, schneider: bool, limit: float, best_ok: np.ndarray, best: np.ndarray,
+             best_error: np.ndarray) -> None:
+        """One solve and Newton step of every run; the best of each kept in
+        the results; the runs that are done (within the tolerance, hopeless
+        or stalled) dropped, with the columns only they needed."""
+        along = None if iteration == 0 or schneider else _unit_tangents(self.controls, self.u)
+        controls = _least_squares(self.basis, self.weight, self.coordinates, self.first, self.last, self.chord,
+                                  self.shape, along)
+        self.u, self.basis, squared = _newton(controls, self.u, self.basis, self.coordinates, self.inside,
+                                              self.lengths, guarded=not schneider)
+        self.controls = controls
+        worst = np.max(squared * self.weight, axis=1)
+        ids = self.ids
+        better = worst < best_error[ids] * best_error[ids]
+        best_error[ids[better]] = np.sqrt(worst[better])
+        best[ids[better]] = controls[better]
         good = worst <= limit
-        best_ok[live[good]] = True
+        best_ok[ids[good]] = True
         hopeless = HOPELESS[min(iteration, len(HOPELESS) - 1)]
         active = ~good & (worst <= (hopeless * hopeless) * limit)
         if iteration % 2 == 1:
-            active &= worst < (STALLED * STALLED) * previous
-            previous = worst
-        if not active.any():
-            break
-        if not active.all():  # drop the runs that are done, and the columns only they needed
-            live, previous = live[active], previous[active]
-            lengths = lengths[active]
-            width = int(lengths.max())
-            coordinates = [values[active, :width] for values in coordinates]
-            u, basis = u[active, :width], tuple(values[active, :width] for values in basis)
-            inside, weight = inside[active, :width], weight[active, :width]
-            first, last, chord, controls = first[active], last[active], chord[active], controls[active]
-            shape = shape.take(active)
-    fits = Fits(best_ok, best, best_error)
-    if retry and not schneider:
-        fits = retry_runs(all_data, all_lengths, tolerance, start_tangents, end_tangents, fits)
-    return fits
+            active &= worst < (STALLED * STALLED) * self.previous
+            self.previous = worst
+        if iteration == ITERATIONS - 1:
+            active[:] = False
+        if not active.all():
+            self.keep(active)
+
+    def keep(self, chosen: np.ndarray) -> None:
+        """Only the runs ``chosen`` (a mask) from now on, as wide as the longest of them."""
+        self.ids, self.previous, self.lengths = self.ids[chosen], self.previous[chosen], self.lengths[chosen]
+        width = int(self.lengths.max()) if self.lengths.size else 1
+        self.coordinates = [values[chosen, :width] for values in self.coordinates]
+        self.u, self.basis = self.u[chosen, :width], tuple(values[chosen, :width] for values in self.basis)
+        self.inside, self.weight = self.inside[chosen, :width], self.weight[chosen, :width]
+        self.first, self.last, self.chord = self.first[chosen], self.last[chosen], self.chord[chosen]
+        self.controls, self.shape = self.controls[chosen], self.shape.take(chosen)
+
+    @property
+    def points(self) -> int:
+        return int(self.u.size)
+
+
+def _merged(states: list[_Runs]) -> list[_Runs]:
+    """The states, those holding fewer than MERGE_POINTS points joined into one
+    (padded to the widest: parameter 1, weight 0, the points repeated)."""
+    small = [state for state in states if state.points < MERGE_POINTS]
+    if len(small) < 2:
+        return states
+    width = max(state.u.shape[1] for state in small)
+    joined = object.__new__(_Runs)
+
+    def padded(values: np.ndarray, fill: float | bool) -> np.ndarray:
+        if values.shape[1] == width:
+            return values
+        wide = np.full((values.shape[0], width), fill, dtype=values.dtype)
+        wide[:, : values.shape[1]] = values
+        return wide
+
+    def joined_rows(name: str, fill: float | bool) -> np.ndarray:
+        return np.concatenate([padded(getattr(state, name), fill) for state in small])
+
+    joined.ids = np.concatenate([state.ids for state in small])
+    joined.lengths = np.concatenate([state.lengths for state in small])
+    joined.previous = np.concatenate([state.previous for state in small])
+    joined.inside, joined.weight = joined_rows("inside", False), joined_rows("weight", 0.0)
+    joined.u = joined_rows("u", 1.0)
+    joined.basis = tuple(np.concatenate([padded(state.basis[k], 1.0 if k == 3 else 0.0) for state in small])
+                         for k in range(4))
+    dims = len(small[0].coordinates)
+    joined.coordinates = [np.concatenate([padded(state.coordinates[axis], 0.0) for state in small])
+                          for axis in range(dims)]
+    joined.first = np.concatenate([state.first for state in small])
+    joined.last = np.concatenate([state.last for state in small])
+    joined.chord = np.concatenate([state.chord for state in small])
+    joined.controls = np.concatenate([state.controls for state in small])
+    joined.shape = _Shape.joined([state.shape for state in small])
+    return [state for state in states if state.points >= MERGE_POINTS] + [joined]
 
 
 def worth_retrying(error: np.ndarray, lengths: np.ndarray, tolerance: float) -> np.ndarray:
@@ -207,6 +291,14 @@ class _Shape:
         self.start = _directions(start_tangents, self.start_fixed, dims)
         self.end = _directions(-end_tangents, self.end_fixed, dims)
         self.start_tangents, self.end_tangents = start_tangents, -end_tangents
+
+    @staticmethod
+    def joined(shapes: list[_Shape]) -> _Shape:
+        """The shapes of several batches' runs, one after the other."""
+        part = object.__new__(_Shape)
+        for name in ("start_fixed", "end_fixed", "start", "end", "start_tangents", "end_tangents"):
+            setattr(part, name, np.concatenate([getattr(shape, name) for shape in shapes]))
+        return part
 
     def take(self, chosen: np.ndarray) -> _Shape:
         """The shape of the runs ``chosen`` (a (C,) mask or indices) only."""
