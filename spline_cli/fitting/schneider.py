@@ -322,6 +322,37 @@ def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return _transposed_product(np.swapaxes(a, 1, 2), b)
 
 
+class _Terms:
+    """``count`` terms of sums over the points of C runs, (C, L) each,
+    stored points first, (L, count, C), so that the sums are L in-place
+    additions of whole rows: term 0 + term 1 + ... in order, the same
+    digits as np.add.accumulate along the points, at a fraction of its cost."""
+
+    def __init__(self, count: int, runs: int, width: int) -> None:
+        self.count = count
+        self.values = np.empty((width, count, runs))
+
+    def __getitem__(self, k: int) -> np.ndarray:
+        return self.values[:, k, :].T
+
+    def __setitem__(self, k: int, values: np.ndarray) -> None:
+        self.values[:, k, :] = values.T
+
+    def sums(self) -> np.ndarray:
+        """(count, C): each term summed over its points, in order."""
+        values = self.values
+        if values.shape[1] * values.shape[2] < SUMMED_ROWS:  # few runs: one accumulate beats L small additions
+            return np.add.accumulate(values, axis=0)[-1]
+        total = values[0].copy()
+        for row in values[1:]:
+            total += row
+        return total
+
+
+#: Terms x runs below which the sums are one np.add.accumulate rather than row by row.
+SUMMED_ROWS = 200
+
+
 def _transposed_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a^T b for stacks (C, dims, k1), (C, dims, k2): (C, k1, k2), summed in row order."""
     total = a[:, 0, :, None] * b[:, 0, None, :]
@@ -348,9 +379,10 @@ def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinate
     residual = [coordinates[axis] - near_first * first[:, axis, None] - near_last * last[:, axis, None]
                 for axis in range(dims)]
     m1, m2 = shape.start, shape.end
-    # every sum along the points in one sequential accumulate: the terms are written into rows of one array
+    # every sum along the points at once: the terms are written into one array, the points first
+    # (L, terms, C), each term's row terms[:, k] (C, L) seen transposed
     if along is None:  # point distance: W_i = I
-        terms = np.empty((3 + 2 * dims, *b1.shape))
+        terms = _Terms(3 + 2 * dims, *b1.shape)
         np.multiply(b1w, b1, out=terms[0])
         np.multiply(b1w, b2, out=terms[1])
         np.multiply(b2w, b2, out=terms[2])
@@ -358,7 +390,7 @@ def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinate
     else:  # mostly the distance across the curve: W_i = I - (1 - TANGENTIAL) t_i t_i^T
         shrink = 1.0 - TANGENTIAL
         b11, b12, b22 = b1w * b1, b1w * b2, b2w * b2
-        terms = np.empty((2 + 3 * dims * dims + 2 * dims, *b1.shape))
+        terms = _Terms(2 + 3 * dims * dims + 2 * dims, *b1.shape)
         terms[0], terms[1] = b11, b22
         row = 2
         for a in range(dims):
@@ -373,11 +405,11 @@ def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinate
             across = across + along[axis] * residual[axis]
         projected = shrink * across
         weighted = [residual[axis] - projected * along[axis] for axis in range(dims)]
-    rows = terms.shape[0] - 2 * dims
+    rows = terms.count - 2 * dims
     for axis in range(dims):
         np.multiply(b1w, weighted[axis], out=terms[rows + axis])
         np.multiply(b2w, weighted[axis], out=terms[rows + dims + axis])
-    sums = np.add.accumulate(terms, axis=2)[:, :, -1]  # (terms, C), each summed in order
+    sums = terms.sums()  # (terms, C), each summed in order
     if along is None:
         s11, s12, s22 = sums[0], sums[1], sums[2]
         w11 = s11[:, None, None] * np.eye(dims)
