@@ -6,10 +6,11 @@ least-squares Bézier with P0 and P3 on the run's end points, then Newton's
 method moving each u_i towards the nearest point of the curve, and again.
 
 A batch holds C runs, each its own points: run c is data[c, :lengths[c]].
-Everything is computed on padded (C, L) arrays whose rows past a run's
-length weigh nothing, and every sum is sequential (np.add.accumulate along
-the points, numerics.sum_of_products across coordinates), so a run's result
-depends neither on the other runs of its batch nor on the CPU.
+Everything is computed a coordinate at a time on padded (L, C) arrays, the
+points first and a run per column, whose rows past a run's length weigh
+nothing, and every sum is sequential (the rows added in order along the
+points, numerics.sum_of_products' order across coordinates), so a run's
+result depends neither on the other runs of its batch nor on the CPU.
 
 Each end's tangent is fixed (a unit direction: P1 = P0 + alpha t0 with
 alpha > 0, so that a joint with the piece before is G1) or free (a row of
@@ -128,22 +129,24 @@ MERGE_POINTS = 1 << 13
 
 class _Runs:
     """The runs of a batch still iterated, and their state: ids (their
-    rows in fit_run_batches' results), lengths, the points per axis (C, L),
+    rows in fit_run_batches' results), lengths, the points per axis,
     parameters u with their Bernstein basis, the controls of the last solve,
-    and the error at the last odd solve (the stall test's)."""
+    and the error at the last odd solve (the stall test's).  Every array of
+    values per point is points first, (L, C): each run a column."""
 
     def __init__(self, data: np.ndarray, lengths: np.ndarray, start_tangents: np.ndarray,
                  end_tangents: np.ndarray, ids: np.ndarray) -> None:
         count, width, dims = data.shape
         self.ids, self.lengths = ids, lengths
-        self.inside = np.arange(width)[None, :] < lengths[:, None]
-        self.weight = self.inside.astype(float)
+        inside = np.arange(width)[None, :] < lengths[:, None]
         self.first, self.last = data[:, 0], data[np.arange(count), lengths - 1]
         self.chord = norms(self.last - self.first)
-        self.u = _chord_parameters(data, self.inside, lengths)
+        self.u = np.ascontiguousarray(_chord_parameters(data, inside, lengths).T)
+        self.inside = np.ascontiguousarray(inside.T)
+        self.weight = self.inside.astype(float)
         self.basis = bernstein(self.u)
         self.shape = _Shape(start_tangents, end_tangents, dims)
-        self.coordinates = [np.ascontiguousarray(data[..., axis]) for axis in range(dims)]
+        self.coordinates = [np.ascontiguousarray(data[..., axis].T) for axis in range(dims)]
         self.controls = np.zeros((count, 4, dims))
         self.previous = np.full(count, np.inf)
 
@@ -158,7 +161,7 @@ class _Runs:
         self.u, self.basis, squared = _newton(controls, self.u, self.basis, self.coordinates, self.inside,
                                               self.lengths, guarded=not schneider)
         self.controls = controls
-        worst = np.max(squared * self.weight, axis=1)
+        worst = np.max(squared * self.weight, axis=0)
         ids = self.ids
         better = worst < best_error[ids] * best_error[ids]
         best_error[ids[better]] = np.sqrt(worst[better])
@@ -179,9 +182,9 @@ class _Runs:
         """Only the runs ``chosen`` (a mask) from now on, as wide as the longest of them."""
         self.ids, self.previous, self.lengths = self.ids[chosen], self.previous[chosen], self.lengths[chosen]
         width = int(self.lengths.max()) if self.lengths.size else 1
-        self.coordinates = [values[chosen, :width] for values in self.coordinates]
-        self.u, self.basis = self.u[chosen, :width], tuple(values[chosen, :width] for values in self.basis)
-        self.inside, self.weight = self.inside[chosen, :width], self.weight[chosen, :width]
+        self.coordinates = [values[:width, chosen] for values in self.coordinates]
+        self.u, self.basis = self.u[:width, chosen], tuple(values[:width, chosen] for values in self.basis)
+        self.inside, self.weight = self.inside[:width, chosen], self.weight[:width, chosen]
         self.first, self.last, self.chord = self.first[chosen], self.last[chosen], self.chord[chosen]
         self.controls, self.shape = self.controls[chosen], self.shape.take(chosen)
 
@@ -196,28 +199,28 @@ def _merged(states: list[_Runs]) -> list[_Runs]:
     small = [state for state in states if state.points < MERGE_POINTS]
     if len(small) < 2:
         return states
-    width = max(state.u.shape[1] for state in small)
+    width = max(state.u.shape[0] for state in small)
     joined = object.__new__(_Runs)
 
     def padded(values: np.ndarray, fill: float | bool) -> np.ndarray:
-        if values.shape[1] == width:
+        if values.shape[0] == width:
             return values
-        wide = np.full((values.shape[0], width), fill, dtype=values.dtype)
-        wide[:, : values.shape[1]] = values
+        wide = np.full((width, values.shape[1]), fill, dtype=values.dtype)
+        wide[: values.shape[0]] = values
         return wide
 
     def joined_rows(name: str, fill: float | bool) -> np.ndarray:
-        return np.concatenate([padded(getattr(state, name), fill) for state in small])
+        return np.concatenate([padded(getattr(state, name), fill) for state in small], axis=1)
 
     joined.ids = np.concatenate([state.ids for state in small])
     joined.lengths = np.concatenate([state.lengths for state in small])
     joined.previous = np.concatenate([state.previous for state in small])
     joined.inside, joined.weight = joined_rows("inside", False), joined_rows("weight", 0.0)
     joined.u = joined_rows("u", 1.0)
-    joined.basis = tuple(np.concatenate([padded(state.basis[k], 1.0 if k == 3 else 0.0) for state in small])
+    joined.basis = tuple(np.concatenate([padded(state.basis[k], 1.0 if k == 3 else 0.0) for state in small], axis=1)
                          for k in range(4))
     dims = len(small[0].coordinates)
-    joined.coordinates = [np.concatenate([padded(state.coordinates[axis], 0.0) for state in small])
+    joined.coordinates = [np.concatenate([padded(state.coordinates[axis], 0.0) for state in small], axis=1)
                           for axis in range(dims)]
     joined.first = np.concatenate([state.first for state in small])
     joined.last = np.concatenate([state.last for state in small])
@@ -323,20 +326,20 @@ def _product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 class _Terms:
-    """``count`` terms of sums over the points of C runs, (C, L) each,
-    stored points first, (L, count, C), so that the sums are L in-place
+    """``count`` terms of sums over the points of C runs, (L, C) each,
+    stored in one array (L, count, C), so that the sums are L in-place
     additions of whole rows: term 0 + term 1 + ... in order, the same
     digits as np.add.accumulate along the points, at a fraction of its cost."""
 
-    def __init__(self, count: int, runs: int, width: int) -> None:
+    def __init__(self, count: int, width: int, runs: int) -> None:
         self.count = count
         self.values = np.empty((width, count, runs))
 
     def __getitem__(self, k: int) -> np.ndarray:
-        return self.values[:, k, :].T
+        return self.values[:, k, :]
 
     def __setitem__(self, k: int, values: np.ndarray) -> None:
-        self.values[:, k, :] = values.T
+        self.values[:, k, :] = values
 
     def sums(self) -> np.ndarray:
         """(count, C): each term summed over its points, in order."""
@@ -366,8 +369,8 @@ def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinate
                    along: list[np.ndarray] | None = None) -> np.ndarray:
     """The Bézier controls (C, 4, dims) minimising sum_i w_i |B(u_i) - d_i|^2
     with P0 = first, P3 = last, under the tangent constraints: basis the
-    Bernstein polynomials at the parameters u (bernstein(u), (C, L) each),
-    coordinates the points' (C, L) one per axis, along (one per axis) the
+    Bernstein polynomials at the parameters u (bernstein(u), (L, C) each:
+    points first), coordinates the points' (L, C) one per axis, along (one per axis) the
     unit tangents whose distance weighs TANGENTIAL.  A fixed tangent whose
     length comes out too short or negative is set to a third of the chord
     (Schneider's fallback) and the other end solved again."""
@@ -376,11 +379,10 @@ def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinate
     b1w, b2w = b1 * weight, b2 * weight
     # residual of y = 0 (P1 = P0, P2 = P3): c_i = d_i - (b0 + b1) P0 - (b2 + b3) P3
     near_first, near_last = b0 + b1, b2 + b3
-    residual = [coordinates[axis] - near_first * first[:, axis, None] - near_last * last[:, axis, None]
+    residual = [coordinates[axis] - near_first * first[None, :, axis] - near_last * last[None, :, axis]
                 for axis in range(dims)]
     m1, m2 = shape.start, shape.end
     # every sum along the points at once: the terms are written into one array, the points first
-    # (L, terms, C), each term's row terms[:, k] (C, L) seen transposed
     if along is None:  # point distance: W_i = I
         terms = _Terms(3 + 2 * dims, *b1.shape)
         np.multiply(b1w, b1, out=terms[0])
@@ -521,7 +523,7 @@ def _first_axis(values: np.ndarray, dims: int) -> np.ndarray:
 
 
 def _unit_tangents(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
-    """The curve's unit tangents at u, one (C, L) array per axis (0 where B' = 0)."""
+    """The curve's unit tangents at u (L, C), one (L, C) array per axis (0 where B' = 0)."""
     velocity = _derivative(controls, u)
     squares = velocity[0] * velocity[0]
     for axis in range(1, len(velocity)):
@@ -537,15 +539,15 @@ def _unit_tangents(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
 
 
 def _derivative(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
-    """B'(u) of each run's Bézier at its own parameters, one (C, L) array per axis (as evaluate)."""
+    """B'(u) of each run's Bézier at its own parameters u (L, C), one (L, C) array per axis (as evaluate)."""
     v = 1.0 - u
     weights = (v * v, 2.0 * v * u, u * u)
     result = []
     for axis in range(controls.shape[2]):
         steps = controls[:, 1:, axis] - controls[:, :-1, axis]
-        total = weights[0] * steps[:, 0, None]
-        total = total + weights[1] * steps[:, 1, None]
-        total = total + weights[2] * steps[:, 2, None]
+        total = weights[0] * steps[None, :, 0]
+        total = total + weights[1] * steps[None, :, 1]
+        total = total + weights[2] * steps[None, :, 2]
         result.append(3.0 * total)
     return result
 
@@ -592,9 +594,10 @@ def _newton(controls: np.ndarray, u: np.ndarray, basis: tuple[np.ndarray, ...], 
     curve: u - f / f' with f = (B - d) . B', f' = B' . B' + (B - d) . B''
     (Schneider's NewtonRaphsonRootFind), kept in [0, 1]; ``guarded``: a
     step that does not bring its point closer is not taken; the end
-    parameters stay 0 and 1.  basis: bernstein(u); coordinates: the
-    points, (C, L) per axis.  Returns the parameters, their basis and each
-    point's squared distance to the curve there, (C, L) all.
+    parameters stay 0 and 1.  u (L, C): points first, a run per column;
+    basis: bernstein(u); coordinates: the points, (L, C) per axis.  Returns
+    the parameters, their basis and each point's squared distance to the
+    curve there, (L, C) all.
 
     Each value is computed with the operations, in the order, of evaluate
     and numerics.sum_of_products, a coordinate at a time."""
@@ -603,7 +606,7 @@ def _newton(controls: np.ndarray, u: np.ndarray, basis: tuple[np.ndarray, ...], 
     slope_weights = (v * v, 2.0 * v * t, t * t)
     numerator = tangent_square = curving = before = None
     for axis, values in enumerate(coordinates):
-        p0, p1, p2, p3 = (controls[:, k, axis, None] for k in range(4))
+        p0, p1, p2, p3 = (controls[None, :, k, axis] for k in range(4))
         point = basis[0] * p0 + basis[1] * p1 + basis[2] * p2 + basis[3] * p3
         slope = slope_weights[0] * (p1 - p0) + slope_weights[1] * (p2 - p1) + slope_weights[2] * (p3 - p2)
         slope = 3.0 * slope
@@ -620,12 +623,12 @@ def _newton(controls: np.ndarray, u: np.ndarray, basis: tuple[np.ndarray, ...], 
     with np.errstate(all="ignore"):
         moved = np.clip(u - numerator / denominator, 0.0, 1.0)
     moved = np.where(np.isfinite(moved) & (denominator > 0.0) & inside, moved, u)
-    moved[:, 0] = 0.0
-    moved[np.arange(u.shape[0]), lengths - 1] = 1.0
+    moved[0] = 0.0
+    moved[lengths - 1, np.arange(u.shape[1])] = 1.0
     moved_basis = bernstein(moved)
     after = None
     for axis, values in enumerate(coordinates):
-        p0, p1, p2, p3 = (controls[:, k, axis, None] for k in range(4))
+        p0, p1, p2, p3 = (controls[None, :, k, axis] for k in range(4))
         offset = moved_basis[0] * p0 + moved_basis[1] * p1 + moved_basis[2] * p2 + moved_basis[3] * p3 - values
         after = offset * offset if after is None else after + offset * offset
     if guarded:
