@@ -296,19 +296,12 @@ def _try_lengths(chunks: list[_Chunk], requests: list[tuple[int, int]], window: 
             elif worth_retrying(np.array([error]), np.array([length]), tolerance)[0]:
                 close.append((index, length, error))
     again = [(index, length) for index, length, _ in close if length > longest[index]]
-    for members in _by_size(again):
-        members = [(index, length) for index, length in members if length > longest[index]]
-        if not members:
-            continue
-        data, lengths, starts, ends = _batch_inputs(chunks, members, window, low, free)
-        failed = Fits(np.zeros(len(members), dtype=bool),
-                      np.array([chunks[index].tried[length][1] for index, length in members]),
-                      np.array([chunks[index].errors[length] for index, length in members]))
-        fits = retry_runs(data, lengths, tolerance, starts, ends, failed)
-        _record(chunks, members, fits)
-        for (index, length), ok in zip(members, fits.ok.tolist(), strict=True):
-            if ok:
-                longest[index] = max(longest[index], length)
+    if again:  # one batch: runs worth retrying are short (schneider.RETRY_POINTS)
+        data, lengths, starts, ends = _batch_inputs(chunks, again, window, low, free)
+        failed = Fits(np.zeros(len(again), dtype=bool),
+                      np.array([chunks[index].tried[length][1] for index, length in again]),
+                      np.array([chunks[index].errors[length] for index, length in again]))
+        _record(chunks, again, retry_runs(data, lengths, tolerance, starts, ends, failed))
 
 
 def _by_size(requests: list[tuple[int, int]]) -> list[list[tuple[int, int]]]:

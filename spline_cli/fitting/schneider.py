@@ -113,6 +113,7 @@ def fit_run_batches(batches: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     states = [_Runs(data, np.asarray(lengths, dtype=np.int64), starts, ends, np.arange(offsets[k], offsets[k + 1]))
               for k, (data, lengths, starts, ends) in enumerate(batches)]
     limit = tolerance * tolerance
+    states = _merged(states)
     for iteration in range(ITERATIONS):
         for state in states:
             state.step(iteration, schneider, limit, best_ok, best, best_error)
