@@ -40,8 +40,9 @@ ITERATIONS = 8
 #: at the third solve (tests/test_fit.py); on the noisy wave of
 #: bench/fit_data.py no run that ends within E is above 1.4 E at the fourth.
 HOPELESS = (np.inf, 64.0, 8.0, 2.0, 1.5)
-#: ... and a run that improves by less than this factor over two solves.
-STALLED = 0.98
+#: ... and a run that improves by less than this factor at a solve (from the third on; it was
+#: 0.98 over two solves: 120k points of the wave 11 % fewer points solved, 883 -> 885 pieces).
+STALLED = 0.99
 #: A run with a free tangent left within this many tolerances is tried again as Schneider does it,
 RETRY = 4.0
 #: ... if it has at most this many points: Schneider's tangents come from the neighbouring
@@ -132,7 +133,7 @@ class _Runs:
     """The runs of a batch still iterated, and their state: ids (their
     rows in fit_run_batches' results), lengths, the points per axis,
     parameters u with their Bernstein basis, the controls of the last solve,
-    and the error at the last odd solve (the stall test's).  Every array of
+    and the error at the last solve (the stall test's).  Every array of
     values per point is points first, (L, C): each run a column."""
 
     def __init__(self, data: np.ndarray, lengths: np.ndarray, start_tangents: np.ndarray,
@@ -171,7 +172,7 @@ class _Runs:
         best_ok[ids[good]] = True
         hopeless = HOPELESS[min(iteration, len(HOPELESS) - 1)]
         active = ~good & (worst <= (hopeless * hopeless) * limit)
-        if iteration % 2 == 1:
+        if iteration >= 1:
             active &= worst < (STALLED * STALLED) * self.previous
             self.previous = worst
         if iteration == ITERATIONS - 1:
