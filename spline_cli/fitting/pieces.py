@@ -50,7 +50,7 @@ CHUNK = 4096
 #: batches were a third full and numpy's cost per call, not per point, took half the time.
 GROUP = 256
 #: Points (runs x their length) fitted in one batch at most: its arrays stay a few MB.
-BATCH_POINTS = 1 << 16
+BATCH_POINTS = 1 << 15
 #: The run length tried first (then the length of the previous piece).
 FIRST_GUESS = 16
 #: Run lengths tried at once: a geometric spread around the guess.

@@ -456,17 +456,17 @@ def _least_squares(basis: tuple[np.ndarray, ...], weight: np.ndarray, coordinate
     solution = _solve(normal, rhs, unused, scale)
     too_short_start = shape.start_fixed & ~(solution[:, 0] > 1e-6 * chord)
     too_short_end = shape.end_fixed & ~(solution[:, dims] > 1e-6 * chord)
-    if too_short_start.any() or too_short_end.any():
+    redo = too_short_start | too_short_end
+    if redo.any():  # solved again, those runs only (each run's solve is its own)
         known = np.zeros((count, size), dtype=bool)
         known[too_short_start, 0] = True
         known[too_short_end, dims] = True
-        values = np.zeros((count, size))
-        values[:, 0], values[:, dims] = third, third
-        adjusted = rhs - sum_of_products(normal, (values * known)[:, None, :])
-        again = _solve(normal, adjusted, unused | known, scale)
-        again = np.where(known, values, again)
-        redo = too_short_start | too_short_end
-        solution[redo] = again[redo]
+        known = known[redo]
+        values = np.zeros((known.shape[0], size))
+        values[:, 0], values[:, dims] = third[redo], third[redo]
+        adjusted = rhs[redo] - sum_of_products(normal[redo], (values * known)[:, None, :])
+        again = _solve(normal[redo], adjusted, unused[redo] | known, scale[redo])
+        solution[redo] = np.where(known, values, again)
     controls = np.empty((count, 4, dims))
     controls[:, 0], controls[:, 3] = first, last
     controls[:, 1] = first + _transposed_product(np.swapaxes(m1, 1, 2), solution[:, :dims, None])[..., 0]
