@@ -23,10 +23,11 @@ the last piece comes back along.
 
 Streaming: the rows are cut into chunks of CHUNK points, each fitted on
 its own with a joint at each seam, where both chunks take the data's
-tangent (G1 there too); GROUP chunks are read and grown together, one
-batch of fits for all of them each round, so a PointStore of any length is
-read in flat memory and numpy's work comes in large arrays.  The pieces do
-not depend on how the chunks are grouped.
+tangent (G1 there too); GROUP chunks are read and grown together, the
+runs all of them try in a round fitted in batches iterated together
+(schneider.fit_run_batches), so a PointStore of any length is read in flat
+memory and numpy's work comes in large arrays.  The pieces do not depend
+on how the chunks are grouped or the runs batched.
 """
 
 from __future__ import annotations
@@ -45,11 +46,12 @@ from spline_cli.model.numerics import norms
 #: Rows fitted on their own, end to end: a joint at the seam between two,
 #: with the data's tangent there on both sides (G1).
 CHUNK = 4096
-#: Chunks grown together, one batch of fits for all of them each round: enough to fill a
-#: batch (BATCH_POINTS) with the one or two runs each chunk tries a round; with 16 chunks the
-#: batches were a third full and numpy's cost per call, not per point, took half the time.
+#: Chunks grown together (about 1M rows, 16 MB of window in 2-D), the runs all of them try in
+#: a round fitted together: numpy's cost per call, not per point, took most of the time with
+#: fewer (524k points of bench/fit_data.py's wave: 28.4 s with 64 chunks, 19.3 s with 128).
 GROUP = 256
-#: Points (runs x their length) fitted in one batch at most: its arrays stay a few MB.
+#: Points (runs x their length) fitted in one batch at most: its arrays stay a few MB (at 1M
+#: points 32,768 was as fast as 65,536).
 BATCH_POINTS = 1 << 15
 #: The run length tried first (then the length of the previous piece).
 FIRST_GUESS = 16
@@ -62,8 +64,11 @@ REACH_ALL = 4
 #: solves of one that fits (all ITERATIONS, then the retry), and more lengths per round mostly
 #: add failures: 6 at once (the ends of the gap and 4 between) fitted twice the points.
 REFINE = 1
-#: Search rounds per piece (each one batch of fits); bisecting a gap of 2^k lengths takes k.
+#: Search rounds per piece (each one set of batches of fits); bisecting a gap of 2^k lengths takes k.
 ROUNDS = 16
+#: Batches hold runs of lengths within a factor 2 ** (1 / BUCKETS): by powers of 4, fewer
+#: batches of few runs for a little padding (120k points in chunks of 512: 4.08 s -> 3.67 s
+#: against powers of 2).
 BUCKETS = 0.5
 
 
