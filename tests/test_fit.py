@@ -396,6 +396,38 @@ def test_chunk_seams_keep_the_tolerance_and_g1(monkeypatch):
     np.testing.assert_array_equal(fit_curve(points, 0.02).joints, joints)
 
 
+def test_a_runs_fit_does_not_depend_on_the_runs_batched_with_it():
+    from spline_cli.fitting.schneider import fit_run_batches, fit_runs
+
+    rng = np.random.default_rng(5)
+    t = np.linspace(0, 6, 400)
+    points = np.c_[t, np.sin(t)] + rng.normal(scale=0.01, size=(400, 2))
+    lengths = np.array([2, 5, 17, 40, 64, 90, 150, 200, 31, 120])
+    starts = rng.integers(0, 400 - lengths)
+    free = np.full(2, np.nan)
+
+    def batch(chosen):
+        width = int(lengths[chosen].max())
+        rows = np.minimum(starts[chosen][:, None] + np.arange(width)[None, :], 399)
+        tangents = np.array([free if k % 3 == 0 else [1.0, 0.0] for k in chosen])
+        return points[rows], lengths[chosen], tangents, np.tile(free, (len(chosen), 1))
+
+    # each run alone, against all of them in three batches iterated together (small ones joined)
+    def alone_fit(k):
+        data, run_lengths, start_tangents, end_tangents = batch([k])
+        return fit_runs(data, run_lengths, 0.02, start_tangents, end_tangents, retry=False)
+
+    alone = [alone_fit(k) for k in range(len(lengths))]
+    groups = [[0, 1, 8], [2, 3, 4], [5, 6, 7, 9]]
+    together = fit_run_batches([batch(group) for group in groups], 0.02)
+    for group, fits in zip(groups, together, strict=True):
+        for row, k in enumerate(group):
+            assert fits.ok[row] == alone[k].ok[0]
+            np.testing.assert_array_equal(fits.controls[row], alone[k].controls[0])
+            assert fits.error[row] == alone[k].error[0]
+    assert 0 < sum(fits.ok.sum() for fits in together) < len(lengths)  # some fit within E, some do not
+
+
 def fit_peak(count: int) -> int:
     """The traced peak of fitting ``count`` points of a wavy line read from a spilled PointStore."""
     from spline_cli.readers.store import PointStore

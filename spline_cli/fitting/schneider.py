@@ -197,7 +197,7 @@ class _Runs:
 
 def _merged(states: list[_Runs]) -> list[_Runs]:
     """The states, those holding fewer than MERGE_POINTS points joined into one
-    (padded to the widest: parameter 1, weight 0, the points repeated)."""
+    (padded to the widest with weight 0, parameter 1 and coordinates 0: the padding weighs nothing)."""
     small = [state for state in states if state.points < MERGE_POINTS]
     if len(small) < 2:
         return states
