@@ -4,9 +4,10 @@
     spline-cli fit /tmp/wave-1m.csv --tolerance 0.2 -o /tmp/fit.csv
     spline-cli convert /tmp/wave-1m.csv -n 16 -o /tmp/convert.csv
 
-x runs over 2 pi per 500 points (a wave every 200 points), y = sin(x) plus
-Gaussian noise of sigma 0.05 (seed 14): at --tolerance 0.2 about 6,800
-pieces for 1M points.  The same count gives the same file on every machine
+x runs over 2 pi per 200 points (a wave every 200 points), y = sin(x) plus
+Gaussian noise of sigma 0.05 (seed 14): at --tolerance 0.2 about 6,500
+pieces for 1M points (6,527; 6,796 before the speed-ups of commit 2bcc84a's
+successors).  The same count gives the same file on every machine
 (numpy's PCG64 stream, numbers written with repr).
 """
 
