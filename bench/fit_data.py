@@ -6,8 +6,7 @@
 
 x runs over 2 pi per 200 points (a wave every 200 points), y = sin(x) plus
 Gaussian noise of sigma 0.05 (seed 14): at --tolerance 0.2 about 6,500
-pieces for 1M points (6,527; 6,796 before the speed-ups of commit 2bcc84a's
-successors).  The same count gives the same file on every machine
+pieces for 1M points (6,527; 6,796 at commit 2bcc84a).  The same count gives the same file on every machine
 (numpy's PCG64 stream, numbers written with repr).
 """
 
