@@ -541,7 +541,9 @@ def _unit_tangents(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
 
 
 def _derivative(controls: np.ndarray, u: np.ndarray) -> list[np.ndarray]:
-    """B'(u) of each run's Bézier at its own parameters u (L, C), one (L, C) array per axis (as evaluate)."""
+    """B'(u) of each run's Bézier at its own parameters u (L, C), one (L, C)
+    array per axis: 3 ((1-u)^2 (P1 - P0) + 2 (1-u) u (P2 - P1) + u^2 (P3 - P2)),
+    added in that order."""
     v = 1.0 - u
     weights = (v * v, 2.0 * v * u, u * u)
     result = []
@@ -561,34 +563,6 @@ def _unit(vectors: np.ndarray) -> np.ndarray:
         return np.where((length > 0.0)[:, None], vectors / length[:, None], 0.0)
 
 
-def evaluate(controls: np.ndarray, u: np.ndarray, derivative: int = 0) -> np.ndarray:
-    """B(u) (derivative 0, 1 or 2) of each run's Bézier at its own
-    parameters: controls (C, 4, dims), u (C, L) -> (C, L, dims).
-
-    Computed a coordinate at a time on (C, L) arrays (numpy is several
-    times slower broadcasting over a last axis of 2 or 3), each value by
-    the same operations in the same order as the Bernstein form
-    b0 P0 + b1 P1 + b2 P2 + b3 P3 and its derivatives."""
-    t = u
-    v = 1.0 - t
-    if derivative == 0:
-        weights = bernstein(t)
-        terms = [(controls[:, k], weights[k]) for k in range(4)]
-    elif derivative == 1:
-        weights = (v * v, 2.0 * v * t, t * t)
-        terms = [(controls[:, k + 1] - controls[:, k], weights[k]) for k in range(3)]
-    else:
-        p0, p1, p2, p3 = (controls[:, k] for k in range(4))
-        terms = [(p2 - 2.0 * p1 + p0, v), (p3 - 2.0 * p2 + p1, t)]
-    result = np.empty((*u.shape, controls.shape[2]))
-    for axis in range(controls.shape[2]):
-        total = terms[0][1] * terms[0][0][:, axis, None]
-        for point, weight in terms[1:]:
-            total = total + weight * point[:, axis, None]
-        result[..., axis] = 3.0 * total if derivative == 1 else 6.0 * total if derivative == 2 else total
-    return result
-
-
 def _newton(controls: np.ndarray, u: np.ndarray, basis: tuple[np.ndarray, ...], coordinates: list[np.ndarray],
             inside: np.ndarray, lengths: np.ndarray,
             guarded: bool = True) -> tuple[np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
@@ -601,8 +575,10 @@ def _newton(controls: np.ndarray, u: np.ndarray, basis: tuple[np.ndarray, ...], 
     the parameters, their basis and each point's squared distance to the
     curve there, (L, C) all.
 
-    Each value is computed with the operations, in the order, of evaluate
-    and numerics.sum_of_products, a coordinate at a time."""
+    B is the Bernstein form b0 P0 + b1 P1 + b2 P2 + b3 P3, B' as _derivative,
+    B'' = 6 ((1-u) (P2 - 2 P1 + P0) + u (P3 - 2 P2 + P1)), each added in that
+    order, a coordinate at a time, and the dot products across coordinates
+    in numerics.sum_of_products' order."""
     t = u
     v = 1.0 - t
     slope_weights = (v * v, 2.0 * v * t, t * t)
