@@ -59,10 +59,10 @@ gallery: $(TEST_STAMP)
 ## fit-pictures: the two pictures of spline-cli fit in docs/fit/ (input points, fitted pieces, joints)
 .PHONY: fit-pictures
 fit-pictures: $(TEST_STAMP)
-	$(BIN)/spline-cli fit samples/gps-track.csv --tolerance 3 --draw-input --show points,joints --svg-style path \
-	    --width 800 --background white -o docs/fit/gps-track.png
-	$(BIN)/spline-cli fit samples/hand-drawn.svg --tolerance 1 --draw-input --show points,joints --svg-style path \
-	    --width 800 --background white -o docs/fit/hand-drawn.png
+	$(BIN)/spline-cli fit samples/gps-hike.csv --tolerance 5 --draw-input --show joints --svg-style path \
+	    --width 800 --stroke-width 3 --background white -o docs/fit/gps-hike.png
+	$(BIN)/spline-cli fit samples/pen-hey.csv --tolerance 1 --draw-input --show points,joints --svg-style path \
+	    --width 800 --stroke-width 1 --y-down --background white -o docs/fit/pen-hey.png
 
 ## dist: build the sdist and the wheel into dist/ (python -m build) and check them (twine check)
 DEV_STAMP := $(VENV)/.installed-dev

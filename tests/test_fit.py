@@ -215,7 +215,8 @@ def sample_points(name: str) -> list[np.ndarray]:
 
 
 REAL = [("gps-track.csv", 2.0), ("gps-track.csv", 8.0), ("hand-drawn.svg", 0.5), ("hand-drawn.svg", 3.0),
-        ("pen-stroke.json", 0.05), ("pen-stroke.json", 0.3)]
+        ("pen-stroke.json", 0.05), ("pen-stroke.json", 0.3), ("gps-hike.csv", 2.0), ("gps-hike.csv", 5.0),
+        ("pen-hey.csv", 1.0), ("pen-hey.csv", 3.0)]
 #: Where the greedy search found less than Schneider does (none since its retry with Schneider's own tangents).
 BEHIND_SCHNEIDER: dict[tuple[str, float], str] = {}
 
