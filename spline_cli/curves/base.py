@@ -161,18 +161,43 @@ def windows(padded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return geometry - origin[:, None, :], origin.copy()
 
 
-def matrix_segments(matrix: np.ndarray, scale: float) -> Callable:
-    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four."""
+#: A segment's Bezier control points P0..P3 from its power coefficients a, b, c, d
+#: (P0 = d, P1 = d + c/3, P2 = d + (2c + b)/3, P3 = a + b + c + d).
+POWER_TO_BEZIER = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0 / 3.0, 1.0], [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0],
+                            [1.0, 1.0, 1.0, 1.0]])
 
-    def segments(padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+
+class MatrixSegments:
+    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four.
+
+    bezier_weights: (4, 4), each Bezier control point of a segment as a
+    combination of its window's four points (each row sums to 1), which
+    bounds a segment by its points alone (LocalPlan.window_bounds)."""
+
+    def __init__(self, matrix: np.ndarray, scale: float) -> None:
+        self.matrix, self.scale = matrix, scale
+        # a product of two constant 4x4 matrices, without BLAS (it never reaches a digit, only a bound)
+        self.bezier_weights = (POWER_TO_BEZIER[:, :, None] * matrix[None, :, :]).sum(axis=1) / scale
+
+    def __call__(self, padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         local, origin = windows(padded)
-        coeffs = apply_basis(matrix, local)
-        if scale != 1.0:
-            coeffs /= scale
+        coeffs = apply_basis(self.matrix, local)
+        if self.scale != 1.0:
+            coeffs /= self.scale
         coeffs[:, 3] += origin
         return coeffs, np.ones(coeffs.shape[0])
 
-    return segments
+
+def matrix_segments(matrix: np.ndarray, scale: float) -> Callable:
+    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four (MatrixSegments)."""
+    return MatrixSegments(matrix, scale)
+
+
+#: A window bound is widened by this much of the largest magnitude among its points:
+#: far beyond the rounding of the coefficients, of Horner's rule and of the weights.
+BOUND_SLACK = 2.0 ** -30
+#: Points up to this magnitude give coefficients and samples that cannot overflow.
+BOUND_LARGEST = 2.0 ** 1000
 
 
 # ------------------------------------------------------------- plans
@@ -227,6 +252,39 @@ class LocalPlan:
         else:
             end = self.coefficients(stop, stop + 1)[0][0, 3]
         return PiecewiseCubic(coeffs, breaks, end, self.closed, intervals, self.knots_at_x)
+
+    @property
+    def bounded_by_windows(self) -> bool:
+        """Whether window_bounds can bound this plan's segments (a type
+        whose segments are one constant matrix of four points)."""
+        return isinstance(self.segments, MatrixSegments) and not self.knots_at_x
+
+    def window_bounds(self, first: int, stop: int) -> np.ndarray:
+        """(2, dims) [low, high] that hold segments first..stop-1 for every u
+        in [0, 1] and every sample made of them, from their points alone (no
+        coefficients are built): a segment lies in the convex hull of its
+        Bezier control points, each of which is a fixed combination of the
+        window's points (MatrixSegments.bezier_weights), so at least the
+        positive weights times the window's least value plus the negative
+        ones times its largest; widened by BOUND_SLACK of the magnitudes.
+        Unbounded (-inf, inf) where that is not known: points that are not
+        finite or so large that the samples could overflow.
+        Only for plans that are ``bounded_by_windows``."""
+        rows = np.asarray(self.padding.rows(self.points, first, stop + self.width - 1), dtype=float)
+        dims = rows.shape[1]
+        largest = float(np.abs(rows).max()) if rows.size else 0.0
+        if not np.isfinite(rows).all() or largest > BOUND_LARGEST:
+            return np.stack([np.full(dims, -np.inf), np.full(dims, np.inf)])
+        columns = np.ascontiguousarray(rows.T)  # (dims, rows): numpy reduces along a row fastest
+        shifted = [columns[:, offset : columns.shape[1] - 3 + offset] for offset in range(4)]  # a window's points
+        least = np.minimum(np.minimum(shifted[0], shifted[1]), np.minimum(shifted[2], shifted[3]))
+        most = np.maximum(np.maximum(shifted[0], shifted[1]), np.maximum(shifted[2], shifted[3]))
+        weights = self.segments.bezier_weights
+        positive, negative = weights.clip(min=0.0).sum(axis=1), weights.clip(max=0.0).sum(axis=1)
+        lows = np.min([(p * least + n * most).min(axis=1) for p, n in zip(positive, negative, strict=True)], axis=0)
+        highs = np.max([(p * most + n * least).max(axis=1) for p, n in zip(positive, negative, strict=True)], axis=0)
+        slack = BOUND_SLACK * 4.0 * float(np.abs(weights).sum(axis=1).max()) * largest
+        return np.stack([lows - slack, highs + slack])
 
     def knot_values(self, first: int, stop: int) -> np.ndarray:
         """The knots at x of segments first..stop-1 and after the last: the

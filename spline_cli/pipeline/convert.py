@@ -36,6 +36,7 @@ from spline_cli.sampling.uniform import (
     can_sample_together,
     check_sample_count,
     indexed_blocks,
+    indexed_hulls,
     sample_blocks,
 )
 from spline_cli.writers.sampled import SampledCurve, SampledRun, SvgOptions, mixed_orientations
@@ -239,19 +240,22 @@ def _sample_one(curve: ControlCurve, index: int, context: str, curve_plan, spec:
         sampled_now = np.concatenate(list(blocks()))
         blocks, total = _already_sampled(sampled_now), sampled_now.shape[0]
         return _sampled_curve(curve, index, blocks, curve_plan, total, samples)
-    indexed = None
+    indexed = hulls = None
     if options.fields is None and options.spacing is None and options.tolerance is None:
-        # a long curve of the S*N+1 rule: its blocks can be made in any order, by any process (pipeline.parallel)
+        # a long curve of the S*N+1 rule: its blocks can be made in any order, by any process (pipeline.parallel),
+        # and, where the type allows, bounded from its points alone (a drawing's view)
         count, block = indexed_blocks(curve_plan, samples, options.chunk_segments)
         indexed = count, _locate_one(curve, context, block, spec.curve_type)
-    return _sampled_curve(curve, index, blocks, curve_plan, total, samples, indexed)
+        hulls = indexed_hulls(curve_plan, samples, options.chunk_segments)
+    return _sampled_curve(curve, index, blocks, curve_plan, total, samples, indexed, hulls)
 
 
 def _sampled_curve(curve: ControlCurve, index: int, blocks, curve_plan, total: int | None,
-                   samples: int | None, indexed=None) -> SampledCurve:
+                   samples: int | None, indexed=None, hulls=None) -> SampledCurve:
     label = curve.curve_id if curve.curve_id is not None else index
     return SampledCurve(label, blocks, curve.points, curve.dims, curve_plan.closed, total, plan=curve_plan,
-                        samples_per_segment=samples, y_down=curve.input_format in Y_DOWN_FORMATS, indexed=indexed)
+                        samples_per_segment=samples, y_down=curve.input_format in Y_DOWN_FORMATS, indexed=indexed,
+                        hulls=hulls)
 
 
 class _Batch:
@@ -472,7 +476,8 @@ def convert(
             total += sum(curve.count or 0 for curve in sampled if curve.samples_per_segment is not None)
         progress.phase(f"writing {fmt}", total, "points")
         # the blocks pass here to be counted: worker processes do not make them (indexed)
-        sampled = [replace(curve, chunks=progress.counting(curve.chunks), indexed=None) for curve in sampled]
+        sampled = [replace(curve, chunks=progress.counting(curve.chunks), indexed=None, hulls=None)
+                   for curve in sampled]
     with atomic_output(output) as stream:  # the collector runs: svgwrite's document is made of cycles
         write_sampled(stream, sampled, fmt, options)
 

@@ -124,6 +124,32 @@ def indexed_blocks(plan: Any, samples_per_segment: int, chunk_segments: int = CH
     return len(ranges) + 1, block
 
 
+def indexed_hulls(plan: Any, samples_per_segment: int, chunk_segments: int = CHUNK_SEGMENTS,
+                  chunk_samples: int = CHUNK_SAMPLES) -> tuple[int, Callable[[int], np.ndarray]] | None:
+    """Bounds of the blocks of ``indexed_blocks`` (the same count and order)
+    without making their samples: (their count, the function that gives
+    block k's (1, 2, dims) [[low, high]], which hold every sample of the
+    block; stacked along the first axis, as pipeline.parallel returns a
+    job's results), from the plan's windows of points alone
+    (LocalPlan.window_bounds).  None for a plan that cannot say (a type
+    whose segments are not one matrix of its points)."""
+    if not getattr(plan, "bounded_by_windows", False):
+        return None
+    ranges = list(sample_ranges(plan.segment_count, samples_per_segment, chunk_segments, chunk_samples))
+
+    def hull(index: int) -> np.ndarray:
+        if index == len(ranges):  # the end point alone: its block is this point
+            with np.errstate(all="ignore"):
+                end = np.asarray(plan.end_point(), dtype=float)
+            if np.isfinite(end).all():
+                return np.stack([end, end])[None]
+            return np.stack([np.full(end.shape, -np.inf), np.full(end.shape, np.inf)])[None]
+        first, stop, _, _ = ranges[index]
+        return plan.window_bounds(first, stop)[None]
+
+    return len(ranges) + 1, hull
+
+
 # ---------------------------------------------------------------- many small curves at once
 
 #: A curve of at most this many segments may be sampled with others of its kind (sample_together).

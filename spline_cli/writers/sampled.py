@@ -41,6 +41,10 @@ class SampledCurve:
     indexed: None, or the blocks of chunks() in any order: (their count,
     the function that makes block k; sampling.uniform.indexed_blocks), for
     worker processes that make and format blocks apart (pipeline.parallel).
+    hulls: None, or with ``indexed`` bounds of those blocks without their
+    samples ((count, the function that gives block k's (1, 2, dims)
+    [[low, high]]); sampling.uniform.indexed_hulls): a drawing's view makes
+    only the blocks that can hold its extremes.
     """
 
     label: Any
@@ -53,6 +57,7 @@ class SampledCurve:
     samples_per_segment: int | None = None
     y_down: bool = False
     indexed: tuple[int, Callable[[int], np.ndarray]] | None = None
+    hulls: tuple[int, Callable[[int], np.ndarray]] | None = None
 
     @property
     def points(self) -> np.ndarray:

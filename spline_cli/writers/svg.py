@@ -164,13 +164,16 @@ class _PointText:
 
     def add(self, blocks: Iterable[np.ndarray], bounded: bool = True,
             again: Callable[[], Iterable[np.ndarray]] | None = None, rows: int | None = None,
-            indexed: tuple[int, Callable[[int], np.ndarray]] | None = None) -> int:
+            indexed: tuple[int, Callable[[int], np.ndarray]] | None = None,
+            hulls: tuple[int, Callable[[int], np.ndarray]] | None = None) -> int:
         """Take one point list's bounds (unless not ``bounded``) and format
         it, into the spool or, given ``again`` (a factory of the same blocks
-        afresh, with ``rows`` samples where known and ``indexed`` as
-        SampledCurve.indexed), when it is copied; returns its index."""
+        afresh, with ``rows`` samples where known and ``indexed`` and
+        ``hulls`` as SampledCurve's), when it is copied; returns its index."""
         if again is not None and self.writing:
-            if bounded and self.place is None:  # only the bounds: on every core, as the text will be
+            if bounded and self.place is None and indexed is not None and hulls is not None:
+                self._bound_by_hulls(indexed, hulls)
+            elif bounded and self.place is None:  # only the bounds: on every core, as the text will be
                 bound_block = functools.partial(block_bounds, self.precision)
                 for bounds in self.texts(bound_block, in_row_blocks(blocks), rows, indexed):
                     if bounds.shape[0]:
@@ -193,6 +196,43 @@ class _PointText:
         end = self.spool.tell()
         self.spans.append((start, max(start, end - 1)))  # without the last newline
         return len(self.spans) - 1
+
+    def _bound_by_hulls(self, indexed: tuple[int, Callable[[int], np.ndarray]],
+                        hulls: tuple[int, Callable[[int], np.ndarray]]) -> None:
+        """The bounds of a long curve's samples, the same numbers as bounding
+        every block, from the few blocks that can hold an extreme.  Every
+        block's hull (a box that holds its samples, from its points alone) is
+        taken first; blocks whose hull is not known are made first, in order
+        (each is checked as every block is, so an error is the one bounding
+        them all would give); then, for each of the four extremes, blocks in
+        the order of their hull's side, until a hull lies beyond what is
+        found.  A block left out holds no sample beyond the extreme found,
+        nor, rounding being monotone, a written number beyond it."""
+        count, make = indexed
+        boxes = np.concatenate([hulls[1](index) for index in range(count)])[:, :, :2]
+        made: set[int] = set()
+        low, high = np.full(2, np.inf), np.full(2, -np.inf)  # the samples' extremes so far
+
+        def take(index: int) -> None:
+            nonlocal low, high
+            made.add(index)
+            block = make(index)
+            if block.shape[0]:
+                raw = _bounds_of(block[:, :2])
+                low, high = np.minimum(low, raw[0]), np.maximum(high, raw[1])
+                bounds = block_bounds(self.precision, block)
+                self._fold(bounds[0, 0], bounds[0, 1])
+
+        for index in np.flatnonzero(~np.isfinite(boxes).all(axis=(1, 2))).tolist():
+            take(index)
+        for axis in range(2):
+            for side, sign in ((0, 1.0), (1, -1.0)):  # the lows ascending, the highs descending
+                for index in np.argsort(sign * boxes[:, side, axis], kind="stable").tolist():
+                    edge = boxes[index, side, axis]
+                    if (edge > low[axis]) if side == 0 else (edge < high[axis]):
+                        break
+                    if index not in made:
+                        take(index)
 
     def _format(self, block: np.ndarray) -> bytes:
         """A block's x, y as the document holds them, "x,y" a line."""
@@ -314,7 +354,8 @@ def _format_points(text: _PointText, curves: list[SampledCurve], options: SvgOpt
             # formatted straight into the document
             long = curve.samples_per_segment is not None and (curve.count is None or curve.count > SPOOLED_ROWS)
             again = curve.chunks if long else None
-            points.curves.append(text.add(curve.chunks(), again=again, rows=curve.count, indexed=curve.indexed))
+            points.curves.append(text.add(curve.chunks(), again=again, rows=curve.count, indexed=curve.indexed,
+                                          hulls=curve.hulls if long else None))
     if options.show:  # the control points are drawn, so the view must hold them
         points.controls = [text.add(_rows_of(curve.control)) for curve in curves]
     if "tangents" in options.show:  # and the arrow tips
