@@ -16,7 +16,7 @@ import click
 
 from spline_cli.cli.convert import check_distinct_inputs, input_identity
 from spline_cli.cli.helptext import EXAMPLES
-from spline_cli.cli.options import column_choice, column_options, curve_options, explicit_settings
+from spline_cli.cli.options import DEBUG, column_choice, column_options, curve_options, explicit_settings
 from spline_cli.cli.params import BoundedInt, Choice, FiniteFloat, exit_codes, warner
 from spline_cli.common.errors import printable
 from spline_cli.common.names import CONTINUITY_TOLERANCE, INFO_MAX_SAMPLES, MAX_LISTED_RANGE, MAX_SAMPLES_RANGE
@@ -39,7 +39,7 @@ EXIT_DIFFERENT = 1
               help="SVG: compare only what is drawn, not the drawing attributes (size, viewBox, stroke,"
                    " stroke width, background, overlays present).")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing on a difference: the exit status says it.")
-@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+@DEBUG
 def diff(expected, actual, rtol, atol, fmt, max_listed, ignore_attributes, quiet, debug) -> None:
     """Compare two outputs of spline-cli numerically: CSV with CSV, JSON with
     JSON, SVG with SVG (the curves as drawn, and their drawing attributes).
@@ -132,7 +132,7 @@ def _folders(expected: str, actual: str, fmt: str | None) -> bool:
 @click.option("--max-samples", type=BoundedInt(*MAX_SAMPLES_RANGE), default=INFO_MAX_SAMPLES, show_default=True,
               help="Refuse a B-spline whose convex hull check would take more samples than this.")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
-@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+@DEBUG
 @click.pass_context
 def info(ctx: click.Context, inputs, settings, input_format, columns, as_json, tolerance, max_samples, quiet,
          debug) -> None:

@@ -14,6 +14,10 @@ import click
 
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import (
+    DEBUG,
+    MAX_SAMPLES_OPTION,
+    OUTPUT,
+    PRECISION,
     column_choice,
     column_options,
     curve_options,
@@ -39,8 +43,6 @@ from spline_cli.common.names import (
     CONVERT_FORMATS,
     DRAWING_FORMATS,
     JOBS_RANGE,
-    MAX_SAMPLES,
-    MAX_SAMPLES_RANGE,
     output_format_of,
 )
 from spline_cli.common.registry import TYPES
@@ -91,30 +93,27 @@ Options given on the command line win over a JSON curve's own options.
 @click.option("--to", "output_format", type=Choice(CONVERT_FORMATS),
               help="Output format (default: from -o's extension, .csv .svg .json .png; csv for stdout and a name"
                    " without an extension; any other extension is refused).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
-              help="Output file; '-' or none is standard output.")
+@OUTPUT
 @click.option("--out-dir", type=click.Path(file_okay=False),
               help="Write one output per input into this directory, named after the input.")
 @click.option("-j", "--jobs", type=BoundedInt(*JOBS_RANGE), default=0,
               help="Processes to use (default 0: one per CPU core): with --out-dir, files converted at a time;"
                    " for one large output, processes formatting its text (1: this one alone).")
-@click.option("--precision", type=BoundedInt(0, 17),
-              help="Round to this many digits after the decimal point (default: exact round trip).")
+@PRECISION
 @svg_options
 @sampling_options
 @click.option("--fields", type=FieldList(), metavar="curve,segment,u,t,x,y,dx,dy,ddx,ddy,speed,curvature,s",
               help="CSV/JSON: the columns (keys) to write, comma-separated: the parameters, the coordinates,"
                    " derivatives with respect to t, speed, curvature and arc length s (default: the"
                    " coordinates; see the README).")
-@click.option("--max-samples", type=BoundedInt(*MAX_SAMPLES_RANGE), default=MAX_SAMPLES, show_default=True,
-              help="Refuse a curve that would give more samples than this.")
+@MAX_SAMPLES_OPTION
 @click.option("--chunk-segments", type=BoundedInt(*CHUNK_SEGMENTS_RANGE), default=CHUNK_SEGMENTS, hidden=True,
               help="Segments evaluated and written at a time (output does not depend on it).")
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings (nor a progress bar).")
 @click.option("--progress/--no-progress", "show_progress", default=None,
               help="Show a progress bar on stderr for work longer than a second"
                    " (default: only when stderr is a terminal and the output is not).")
-@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+@DEBUG
 @click.pass_context
 def convert(ctx: click.Context, inputs, settings, input_format, columns, output_format, output, out_dir, jobs,
             precision, svg, sampling, fields, max_samples, chunk_segments, quiet, show_progress, debug) -> None:

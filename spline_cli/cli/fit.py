@@ -22,20 +22,22 @@ from spline_cli.cli.convert import (
 from spline_cli.cli.helptext import EXAMPLES
 from spline_cli.cli.options import (
     CURVE_SETTINGS,
+    DEBUG,
     INPUT_FORMAT,
+    MAX_SAMPLES_OPTION,
+    OUTPUT,
+    PRECISION,
     SAMPLING,
     column_choice,
     column_options,
     option_group,
     svg_options,
 )
-from spline_cli.cli.params import BoundedInt, Choice, FieldList, FiniteFloat, exit_codes, warner
+from spline_cli.cli.params import Choice, FieldList, FiniteFloat, exit_codes, warner
 from spline_cli.common.names import (
     CONVERT_FORMATS,
     DEFAULT_CORNER_ANGLE,
     DEFAULTS,
-    MAX_SAMPLES,
-    MAX_SAMPLES_RANGE,
     output_format_of,
 )
 
@@ -98,21 +100,18 @@ class SmoothAmount(click.ParamType):
 @click.option("--to", "output_format", type=Choice(FIT_FORMATS),
               help="Output format (default: from -o's extension, else csv); points: the fit's control points,"
                    " as CSV (JSON for -o *.json).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
-              help="Output file; '-' or none is standard output.")
+@OUTPUT
 @CURVE_SETTINGS["samples"]
 @fit_sampling
 @click.option("--fields", type=FieldList(), metavar="curve,segment,u,t,x,y,dx,dy,ddx,ddy,speed,curvature,s",
               help="CSV/JSON: the columns (keys) to write, as convert --fields.")
-@click.option("--precision", type=BoundedInt(0, 17),
-              help="Round to this many digits after the decimal point (default: exact round trip).")
+@PRECISION
 @svg_options
 @click.option("--draw-input", is_flag=True,
               help="SVG/PNG: draw the input points too (joined, under the fit; --show points marks them).")
-@click.option("--max-samples", type=BoundedInt(*MAX_SAMPLES_RANGE), default=MAX_SAMPLES, show_default=True,
-              help="Refuse a curve that would give more samples than this.")
+@MAX_SAMPLES_OPTION
 @click.option("-q", "--quiet", is_flag=True, help="Do not print warnings.")
-@click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
+@DEBUG
 @click.pass_context
 def fit(ctx: click.Context, inputs, fit_tolerance, corner_angle, closed, smooth, knots, input_format, columns,
         output_format, output, samples, sampling, fields, precision, svg, draw_input, max_samples, quiet,

@@ -33,6 +33,8 @@ from spline_cli.common.names import (
     END_POLICIES,
     INPUT_FORMATS,
     KNOTS,
+    MAX_SAMPLES,
+    MAX_SAMPLES_RANGE,
     PIXELS_RANGE,
     SAMPLES_RANGE,
     SVG_STYLES,
@@ -83,6 +85,14 @@ CURVE_SETTINGS = {
 }
 INPUT_FORMAT = click.option("--from", "input_format", type=Choice(INPUT_FORMATS),
                             help="Input format (default: from the extension, stdin is sniffed).")
+#: The options convert and fit (and info, diff for --debug) declare alike.
+OUTPUT = click.option("-o", "--output", type=click.Path(dir_okay=False, allow_dash=True),
+                      help="Output file; '-' or none is standard output.")
+PRECISION = click.option("--precision", type=BoundedInt(0, 17),
+                         help="Round to this many digits after the decimal point (default: exact round trip).")
+MAX_SAMPLES_OPTION = click.option("--max-samples", type=BoundedInt(*MAX_SAMPLES_RANGE), default=MAX_SAMPLES,
+                                  show_default=True, help="Refuse a curve that would give more samples than this.")
+DEBUG = click.option("--debug", is_flag=True, help="Show a traceback for internal errors.")
 
 
 def curve_options(command: Command) -> Command:

@@ -172,12 +172,17 @@ class MatrixSegments:
 
     bezier_weights: (4, 4), each Bezier control point of a segment as a
     combination of its window's four points (each row sums to 1), which
-    bounds a segment by its points alone (LocalPlan.window_bounds)."""
+    bounds a segment by its points alone (LocalPlan.window_bounds): per
+    control point the sums of its positive and of its negative weights,
+    and the largest sum of absolute weights."""
 
     def __init__(self, matrix: np.ndarray, scale: float) -> None:
         self.matrix, self.scale = matrix, scale
         # a product of two constant 4x4 matrices, without BLAS (it never reaches a digit, only a bound)
         self.bezier_weights = (POWER_TO_BEZIER[:, :, None] * matrix[None, :, :]).sum(axis=1) / scale
+        self.positive = self.bezier_weights.clip(min=0.0).sum(axis=1)
+        self.negative = self.bezier_weights.clip(max=0.0).sum(axis=1)
+        self.spread = float(np.abs(self.bezier_weights).sum(axis=1).max())
 
     def __call__(self, padded: np.ndarray, tangents: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
         local, origin = windows(padded)
@@ -186,11 +191,6 @@ class MatrixSegments:
             coeffs /= self.scale
         coeffs[:, 3] += origin
         return coeffs, np.ones(coeffs.shape[0])
-
-
-def matrix_segments(matrix: np.ndarray, scale: float) -> Callable:
-    """Segments [u^3 u^2 u 1] . M / scale . G_k for every window of four (MatrixSegments)."""
-    return MatrixSegments(matrix, scale)
 
 
 #: A window bound is widened by this much of the largest magnitude among its points:
@@ -279,11 +279,10 @@ class LocalPlan:
         shifted = [columns[:, offset : columns.shape[1] - 3 + offset] for offset in range(4)]  # a window's points
         least = np.minimum(np.minimum(shifted[0], shifted[1]), np.minimum(shifted[2], shifted[3]))
         most = np.maximum(np.maximum(shifted[0], shifted[1]), np.maximum(shifted[2], shifted[3]))
-        weights = self.segments.bezier_weights
-        positive, negative = weights.clip(min=0.0).sum(axis=1), weights.clip(max=0.0).sum(axis=1)
-        lows = np.min([(p * least + n * most).min(axis=1) for p, n in zip(positive, negative, strict=True)], axis=0)
-        highs = np.max([(p * most + n * least).max(axis=1) for p, n in zip(positive, negative, strict=True)], axis=0)
-        slack = BOUND_SLACK * 4.0 * float(np.abs(weights).sum(axis=1).max()) * largest
+        pairs = list(zip(self.segments.positive, self.segments.negative, strict=True))
+        lows = np.min([(p * least + n * most).min(axis=1) for p, n in pairs], axis=0)
+        highs = np.max([(p * most + n * least).max(axis=1) for p, n in pairs], axis=0)
+        slack = BOUND_SLACK * 4.0 * self.segments.spread * largest
         return np.stack([lows - slack, highs + slack])
 
     def knot_values(self, first: int, stop: int) -> np.ndarray:

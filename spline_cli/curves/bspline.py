@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from spline_cli.curves.base import CurveSpec, LocalPlan, matrix_segments, window_padding
+from spline_cli.curves.base import CurveSpec, LocalPlan, MatrixSegments, window_padding
 from spline_cli.model.basis import BSPLINE_SCALE, M_BSpline
 from spline_cli.model.control import ControlCurve
 
@@ -11,5 +11,5 @@ from spline_cli.model.control import ControlCurve
 def plan(curve: ControlCurve, spec: CurveSpec, segments: int) -> LocalPlan:
     # clamped triples the end points (d3's curveBasis): the curve starts at p_0.
     padding = window_padding(spec.ends, repeat=2 if spec.ends == "clamped" else 1)
-    return LocalPlan(curve.points, None, padding, 4, matrix_segments(M_BSpline, BSPLINE_SCALE), segments,
+    return LocalPlan(curve.points, None, padding, 4, MatrixSegments(M_BSpline, BSPLINE_SCALE), segments,
                      spec.ends == "closed")

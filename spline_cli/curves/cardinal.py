@@ -30,7 +30,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from spline_cli.curves.base import CurveSpec, LocalPlan, matrix_segments, window_padding
+from spline_cli.curves.base import CurveSpec, LocalPlan, MatrixSegments, window_padding
 from spline_cli.curves.hermite import hermite_over_x
 from spline_cli.curves.over_x import check_increasing_x, check_periodic
 from spline_cli.model.basis import M_Cardinal, cardinal_scale
@@ -66,5 +66,5 @@ def plan(curve: ControlCurve, spec: CurveSpec, segments: int, tension: float | N
         return LocalPlan(curve.points, None, padding, 4, cardinal_over_x_segments(tension), segments, False,
                          knots_at_x=True)
     matrix = M_Cardinal(cardinal_scale(tension))
-    return LocalPlan(curve.points, None, window_padding(spec.ends), 4, matrix_segments(matrix, 1.0), segments,
+    return LocalPlan(curve.points, None, window_padding(spec.ends), 4, MatrixSegments(matrix, 1.0), segments,
                      spec.ends == "closed")

@@ -32,13 +32,12 @@ an error of the conversion; either way the output is not written.
 from __future__ import annotations
 
 import errno
-import mmap
 import os
 import signal
 import threading
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from typing import Any, BinaryIO, NoReturn
+from typing import TYPE_CHECKING, Any, BinaryIO, NoReturn
 
 import numpy as np
 
@@ -54,6 +53,9 @@ from spline_cli.pipeline.workers import (
 )
 from spline_cli.writers.atomic import owns_file
 from spline_cli.writers.sampled import WRITE_ROWS, TextMap, serial_texts
+
+if TYPE_CHECKING:  # imported with the pool: a run that starts none does not load it
+    import mmap
 
 #: SampledCurve.indexed: (the count of blocks, the function that makes block k).
 Indexed = tuple[int, Callable[[int], np.ndarray]]
@@ -129,6 +131,7 @@ class _Pool:
     blocks they make themselves from the indices they are sent."""
 
     def __init__(self, jobs: int, format_block: Callable[[np.ndarray], Any], indexed: Indexed | None = None) -> None:
+        import mmap
         import multiprocessing
 
         _keep_heap()  # inherited by the workers
